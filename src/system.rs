@@ -18,7 +18,7 @@ impl Model {
         let (q, rest) = y.split_at(nq);
         let (v, x) = rest.split_at(nv);
         let x_offset = nq + nv;
-        self.tree.kinematics_inplace(q, v, &mut ws.bodies);
+        self.tree.kinematics_inplace(t, q, v, &mut ws.bodies);
 
         let mode_time = ws.mode_time;
         let Workspace {
@@ -33,61 +33,75 @@ impl Model {
             let rail = &self.rails[m.rail];
             let frame = GapFrame::new(rail, &bodies[m.body], bodies);
             let own_sensor = m.sensor_body == m.body;
-            let (gap, gap_rate) = if own_sensor {
-                frame.gap_and_rate(&m.sensor_point, &bodies[m.body])
+            let sensor = if own_sensor {
+                frame.point(&m.sensor_point, &bodies[m.body])
             } else {
                 let sensor = &bodies[m.sensor_body];
-                GapFrame::new(rail, sensor, bodies).gap_and_rate(&m.sensor_point, sensor)
+                GapFrame::new(rail, sensor, bodies).point(&m.sensor_point, sensor)
             };
             let current = x[m.current_index - x_offset];
             let current_ref = match &m.controller {
-                Some(c) => c.command(mode_time, t, gap, gap_rate, m.driver.current_limit),
+                Some(c) => c.command(
+                    mode_time,
+                    t,
+                    sensor.gap,
+                    sensor.rate,
+                    m.driver.current_limit,
+                ),
                 None => 0.0,
             };
             y_rate[m.current_index] = m.driver.current_rate(current_ref, current);
-            // All segment forces act along the normal: sum them and their first moment.
             let mut total = 0.0;
-            let mut first_moment = Vector3::zeros();
+            let mut force = Vector3::zeros();
+            let mut moment = Vector3::zeros();
             let mut min_gap = f64::INFINITY;
+            let mut on_rail = true;
             for p in &m.segment_points {
                 // The middle segment of an odd split sits at the sensor: no second lookup.
-                let c = if own_sensor && *p == m.sensor_point {
-                    gap
+                let segment = if own_sensor && *p == m.sensor_point {
+                    (sensor.gap, sensor.normal, sensor.on_rail)
                 } else {
-                    frame.gap(p)
+                    frame.segment(p, &bodies[m.body])
                 };
+                let (c, normal, covered) = segment;
                 let f = m.segment_law.force(current, c);
+                let segment_force = normal * f;
                 total += f;
-                first_moment += p * f;
+                force += segment_force;
+                moment += p.cross(&segment_force);
                 min_gap = min_gap.min(c);
+                on_rail &= covered;
             }
-            let (normal, carrier) = (frame.normal, rail.body);
             let body = &mut bodies[m.body];
-            body.add_body_force(&(normal * total), &first_moment.cross(&normal));
-            if let (Some(k), true) = (carrier, total != 0.0) {
-                // The reaction: −F along the normal at the magnet's centre of force.
-                let centre = body.point_position(&(first_moment / total));
-                let force = -total * body.x_world.rot.tr_mul(&normal);
-                bodies[k].add_world_wrench_at(&centre, &force, &Vector3::zeros());
+            body.add_body_force(&force, &moment);
+            if let (Some(k), true) = (rail.body, total != 0.0) {
+                // The reaction: the opposite wrench, at the magnet body's origin.
+                let origin = body.x_world.trans;
+                let to_world = body.x_world.rot.transpose();
+                bodies[k].add_world_wrench_at(
+                    &origin,
+                    &(-(to_world * force)),
+                    &(-(to_world * moment)),
+                );
             }
             *out = MagnetScratch {
-                gap,
-                gap_rate,
+                gap: sensor.gap,
+                gap_rate: sensor.rate,
                 current_ref,
                 force: total,
                 min_segment_gap: min_gap,
+                on_rail,
             };
         }
         for (s, out) in self.stops.iter().zip(stops.iter_mut()) {
             let rail = &self.rails[s.rail];
             let frame = GapFrame::new(rail, &bodies[s.body], bodies);
-            let gap = frame.gap(&s.point);
+            let (gap, normal, on_rail) = frame.segment(&s.point, &bodies[s.body]);
             let contact = s.contact(gap);
             let force = if contact == Contact::None {
                 0.0
             } else {
-                let f = s.normal_force(gap, frame.gap_and_rate(&s.point, &bodies[s.body]).1);
-                let normal = frame.normal;
+                let f = s.normal_force(gap, frame.gap_rate(&s.point, &bodies[s.body]));
                 let body = &mut bodies[s.body];
                 body.add_body_force(&(normal * f), &s.point.cross(&(normal * f)));
                 if let Some(k) = rail.body {
@@ -101,6 +115,7 @@ impl Model {
                 gap,
                 force,
                 contact,
+                on_rail,
             };
         }
         for (m, state) in self.markers.iter().zip(markers.iter_mut()) {
@@ -124,11 +139,12 @@ impl Model {
         y_rate[nq..nq + nv].copy_from_slice(&ws.qdd);
     }
 
-    /// Forward kinematics of the bodies at state `y` into `ws` (poses and velocities).
-    pub fn kinematics_inplace(&self, y: &[f64], ws: &mut Workspace) {
+    /// Forward kinematics of the bodies at time `t` [s] and state `y` into `ws` (poses and
+    /// velocities).
+    pub fn kinematics_inplace(&self, t: f64, y: &[f64], ws: &mut Workspace) {
         let (q, rest) = y.split_at(self.layout.nq);
         self.tree
-            .kinematics_inplace(q, &rest[..self.layout.nv], &mut ws.bodies);
+            .kinematics_inplace(t, q, &rest[..self.layout.nv], &mut ws.bodies);
     }
 
     /// Normalises the quaternions of `y` in place.

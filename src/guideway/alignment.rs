@@ -360,8 +360,15 @@ pub struct Alignment {
     segments: Vec<Segment>,
     /// Track coordinate of each section start [m] (first is 0), for the binary search.
     starts: Vec<f64>,
+    /// Centre-line samples `(s, x, y)` [m] at most [`STATION_SPACING`] apart, for
+    /// [`Alignment::nearest_station`].
+    stations: Vec<(f64, f64, f64)>,
     length: f64,
 }
+
+/// Largest spacing [m] of the centre-line samples that seed a projection of a point that
+/// has no track frame to start from.
+pub const STATION_SPACING: f64 = 1.0;
 
 impl Alignment {
     /// Builds an alignment from its sections, its start position `(x, y)` [m] in the world
@@ -414,12 +421,39 @@ impl Alignment {
                 "a finite total length (m)",
             ));
         }
+        let mut stations = Vec::new();
+        for (segment, section) in segments.iter().zip(&sections) {
+            let n = (section.length() / STATION_SPACING).ceil().max(1.0) as usize;
+            for k in 0..n {
+                let u = section.length() * k as f64 / n as f64;
+                let p = segment.evaluate(u);
+                stations.push((segment.s_start + u, p.position.x, p.position.y));
+            }
+        }
+        let end = segments[segments.len() - 1].evaluate(sections[sections.len() - 1].length());
+        stations.push((s, end.position.x, end.position.y));
         Ok(Self {
             sections,
             segments,
             starts,
+            stations,
             length: s,
         })
+    }
+
+    /// The centre-line sample nearest (horizontally) to world point `r` [m]: its track
+    /// coordinate [m]. A linear scan of samples at most [`STATION_SPACING`] apart — the
+    /// start of a projection for a point without a track frame (bodies under a track frame
+    /// start from its cross-section instead, at no cost).
+    pub fn nearest_station(&self, r: &Vector3<f64>) -> f64 {
+        let mut best = (f64::INFINITY, 0.0);
+        for &(s, x, y) in &self.stations {
+            let d = (r.x - x).powi(2) + (r.y - y).powi(2);
+            if d < best.0 {
+                best = (d, s);
+            }
+        }
+        best.1
     }
 
     /// Total length [m]; the track coordinate runs over `[0, length]`.

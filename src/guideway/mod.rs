@@ -2,17 +2,23 @@
 //! [`crate::magnet::GapFrame`]), their irregularity profiles along the track coordinate,
 //! and the alignment of tangents, clothoids and arcs.
 //!
-//! A rail is straight and fixed in the world; its face may carry a vertical profile
-//! `z(s)` (irregularity and deflection, along the gap normal) over the track coordinate
-//! `s = x_rail · (r − origin)`. Curved alignments ([`alignment`]) are evaluated and tested
-//! here but not yet used by the time loop.
+//! A rail is either straight — a frame fixed in the world or on a body, whose face may
+//! carry a vertical profile `z(s)` (irregularity and deflection, along the gap normal) over
+//! the track coordinate `s = x_rail · (r − origin)` — or it follows the guideway's
+//! [`alignment`] (tangents, clothoids, arcs with cant) at a lateral offset and height, with
+//! vertical and lateral profiles over the alignment's `s` ([`track`]).
 
 pub mod alignment;
 pub mod profile;
+pub mod track;
+
+use std::sync::Arc;
 
 use nalgebra::{Matrix3, Vector3};
 
+pub use alignment::Alignment;
 pub use profile::Profile;
+pub use track::{CrossSection, TrackPlacement, TrackRail};
 
 /// A rail face: a frame fixed in the world or on a body (a rail that moves: a span, a
 /// guideway beam on supports), whose origin lies on the face and whose z axis is the gap
@@ -35,6 +41,11 @@ pub struct Rail {
     /// Displacement of the rail face along `n` over `s` [m] (towards the magnet is
     /// negative: a positive `z` raises a rail that hangs above the magnet, opening the gap).
     pub vertical: Option<Profile>,
+    /// For a rail that follows the alignment: its placement (then `origin`, `rotation`,
+    /// `normal`, `axis` are unused and `body` is `None`).
+    pub track: Option<TrackRail>,
+    /// Lateral displacement of a track rail along the canted left axis over `s` [m].
+    pub lateral: Option<Profile>,
 }
 
 impl Rail {
@@ -48,7 +59,25 @@ impl Rail {
             axis: rotation.column(0).into_owned(),
             rotation,
             vertical: None,
+            track: None,
+            lateral: None,
         }
+    }
+
+    /// A rail that follows `alignment` at `placement`.
+    pub fn on_track(name: String, placement: TrackPlacement, alignment: Arc<Alignment>) -> Self {
+        let mut rail = Self::new(name, Vector3::zeros(), Matrix3::identity());
+        rail.track = Some(TrackRail {
+            placement,
+            alignment,
+        });
+        rail
+    }
+
+    /// The same (track) rail with a lateral profile.
+    pub fn with_lateral_profile(mut self, profile: Profile) -> Self {
+        self.lateral = Some(profile);
+        self
     }
 
     /// The same rail carried by body `body`.

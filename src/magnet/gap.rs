@@ -1,32 +1,65 @@
-//! Gap geometry (seed 001 Eqs 8–11): a rail's gap normal and offset expressed in a body's
-//! frame, so that the gap of any body point is one dot product.
+//! Gap geometry (seed 001 Eqs 8–11): a rail seen from a body, so that the gap, gap rate
+//! and face normal of any body point are cheap.
 //!
-//! For a body with rotation `R` (body → world) and origin `x`, and a world-fixed rail with
-//! normal `n` and origin `o`, the gap of the body point `p` is
+//! For a straight rail with normal `n` and origin `o` and a body with rotation `R`
+//! (body → world) and origin `x`, the gap of the body point `p` is
 //! `c(p) = n · (o − x − R p) = d − n_b · p` with `n_b = Rᵀ n` and `d = n · (o − x)`, and its
-//! rate is `ċ(p) = −n_b · (v + ω × p)` with the body-axes velocity `[ω; v]`.
+//! rate is `ċ(p) = −n_b · (v + ω × p)` with the body-axes velocity `[ω; v]` (relative to
+//! the rail's body when the rail moves). A rail that follows the alignment is looked up
+//! point by point in the track's cross-section ([`crate::guideway::track`]), starting from
+//! the body's track frame.
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3, Vector6};
 
-use crate::guideway::Rail;
+use crate::guideway::track::TrackRail;
+use crate::guideway::{CrossSection, Rail};
 use crate::multibody::spatial::{angular, linear};
 use crate::multibody::BodyScratch;
+
+/// One point's gap [m], gap rate [m/s] and face normal (body coordinates), and whether
+/// the point lies over its rail.
+#[derive(Debug, Clone, Copy)]
+pub struct PointGap {
+    /// Gap [m].
+    pub gap: f64,
+    /// Gap rate [m/s].
+    pub rate: f64,
+    /// Unit face normal in body coordinates, from the point towards the face.
+    pub normal: Vector3<f64>,
+    /// Whether the point lies over the rail (alignment and profiles).
+    pub on_rail: bool,
+}
+
+/// A straight rail in a body's coordinates.
+#[derive(Debug, Clone, Copy)]
+struct FlatFrame {
+    normal: Vector3<f64>,
+    offset: f64,
+    along: Vector3<f64>,
+    s_origin: f64,
+    rail_velocity: Vector3<f64>,
+    rail_angular_velocity: Vector3<f64>,
+}
+
+/// A track rail and the body's pose and velocity.
+#[derive(Debug, Clone, Copy)]
+struct TrackFrame {
+    start: CrossSection,
+    to_body: Matrix3<f64>,
+    origin: Vector3<f64>,
+    velocity: Vector6<f64>,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Kind {
+    Flat(FlatFrame),
+    Track(TrackFrame),
+}
 
 /// A rail seen from a body at one instant.
 #[derive(Debug, Clone, Copy)]
 pub struct GapFrame<'a> {
-    /// Gap normal in body coordinates.
-    pub normal: Vector3<f64>,
-    /// Gap of the body origin against the flat face [m].
-    pub offset: f64,
-    /// Track direction in body coordinates.
-    pub along: Vector3<f64>,
-    /// Track coordinate of the body origin [m].
-    pub s_origin: f64,
-    /// Velocity of the rail body's point at the body origin, body coordinates [m/s].
-    pub rail_velocity: Vector3<f64>,
-    /// Angular velocity of the rail body, body coordinates [rad/s].
-    pub rail_angular_velocity: Vector3<f64>,
+    kind: Kind,
     rail: &'a Rail,
 }
 
@@ -34,6 +67,23 @@ impl<'a> GapFrame<'a> {
     /// The rail's gap frame for a body's current pose; `bodies` gives the rail body's.
     #[inline]
     pub fn new(rail: &'a Rail, body: &BodyScratch, bodies: &[BodyScratch]) -> Self {
+        if let Some(track) = &rail.track {
+            let start = body.track.unwrap_or_else(|| {
+                CrossSection::at(
+                    &track.alignment,
+                    track.alignment.nearest_station(&body.x_world.trans),
+                )
+            });
+            return Self {
+                kind: Kind::Track(TrackFrame {
+                    start,
+                    to_body: body.x_world.rot,
+                    origin: body.x_world.trans,
+                    velocity: body.velocity,
+                }),
+                rail,
+            };
+        }
         let rot = body.x_world.rot;
         let (origin, normal, axis, rail_velocity, rail_angular_velocity) = match rail.body {
             None => (
@@ -60,63 +110,154 @@ impl<'a> GapFrame<'a> {
         };
         let to_body = origin - body.x_world.trans;
         Self {
-            normal: rot * normal,
-            offset: normal.dot(&to_body),
-            along: rot * axis,
-            s_origin: -axis.dot(&to_body),
-            rail_velocity,
-            rail_angular_velocity,
+            kind: Kind::Flat(FlatFrame {
+                normal: rot * normal,
+                offset: normal.dot(&to_body),
+                along: rot * axis,
+                s_origin: -axis.dot(&to_body),
+                rail_velocity,
+                rail_angular_velocity,
+            }),
             rail,
         }
     }
 
-    /// World direction of the gap normal, from the frame (for reactions on a rail body).
+    /// Gap, rate, normal and rail cover of a body point [m, body coordinates] on a track
+    /// rail: the point is projected onto its cross-section (off the guideway if the
+    /// projection fails).
     #[inline]
-    pub fn normal_world(&self, body: &BodyScratch) -> Vector3<f64> {
-        body.x_world.rot.tr_mul(&self.normal)
+    fn track_point(&self, frame: &TrackFrame, track: &TrackRail, point: &Vector3<f64>) -> PointGap {
+        let r = frame.origin + frame.to_body.tr_mul(point);
+        let local_velocity = linear(&frame.velocity) + angular(&frame.velocity).cross(point);
+        let r_rate = frame.to_body.tr_mul(&local_velocity);
+        let (section, settled) = match frame.start.project(&track.alignment, &r) {
+            Some(section) => (section, true),
+            None => (frame.start, false),
+        };
+        let g = track.gap(
+            &section,
+            &r,
+            &r_rate,
+            self.rail.vertical.as_ref(),
+            self.rail.lateral.as_ref(),
+        );
+        PointGap {
+            gap: g.gap,
+            rate: g.rate,
+            normal: frame.to_body * g.normal,
+            on_rail: g.on_rail && settled,
+        }
     }
 
-    /// Track coordinate [m] of a body point [m, body coordinates].
+    /// Gap [m], gap rate [m/s], face normal and rail cover of a body point [m, body
+    /// coordinates]; `body` is the body the frame was made for.
     #[inline]
-    pub fn track_coordinate(&self, point: &Vector3<f64>) -> f64 {
-        self.s_origin + self.along.dot(point)
-    }
-
-    /// Whether a body point lies over the rail's profile.
-    #[inline]
-    pub fn on_rail(&self, point: &Vector3<f64>) -> bool {
-        self.rail.contains(self.track_coordinate(point))
+    pub fn point(&self, point: &Vector3<f64>, body: &BodyScratch) -> PointGap {
+        match &self.kind {
+            Kind::Track(frame) => {
+                let track = self
+                    .rail
+                    .track
+                    .as_ref()
+                    .expect("a track frame has a track rail");
+                self.track_point(frame, track, point)
+            }
+            Kind::Flat(frame) => {
+                let w = angular(&body.velocity) - frame.rail_angular_velocity;
+                let velocity = linear(&body.velocity) - frame.rail_velocity + w.cross(point);
+                let mut gap = frame.offset - frame.normal.dot(point);
+                let mut rate = -frame.normal.dot(&velocity);
+                let s = frame.s_origin + frame.along.dot(point);
+                if self.rail.vertical.is_some() {
+                    let (z, slope) = self.rail.profile_at(s);
+                    gap += z;
+                    rate += slope * frame.along.dot(&velocity);
+                }
+                PointGap {
+                    gap,
+                    rate,
+                    normal: frame.normal,
+                    on_rail: self.rail.contains(s),
+                }
+            }
+        }
     }
 
     /// Gap [m] of a body point [m, body coordinates].
     #[inline]
     pub fn gap(&self, point: &Vector3<f64>) -> f64 {
-        let flat = self.offset - self.normal.dot(point);
-        if self.rail.vertical.is_none() {
-            return flat;
+        match &self.kind {
+            Kind::Track(frame) => {
+                let track = self
+                    .rail
+                    .track
+                    .as_ref()
+                    .expect("a track frame has a track rail");
+                self.track_point(frame, track, point).gap
+            }
+            Kind::Flat(frame) => {
+                let flat = frame.offset - frame.normal.dot(point);
+                if self.rail.vertical.is_none() {
+                    return flat;
+                }
+                flat + self
+                    .rail
+                    .profile_value(frame.s_origin + frame.along.dot(point))
+            }
         }
-        flat + self.rail.profile_value(self.track_coordinate(point))
+    }
+
+    /// Gap [m], face normal (body coordinates) and rail cover of a body point [m, body
+    /// coordinates], without the rate on a straight rail.
+    #[inline]
+    pub fn segment(&self, point: &Vector3<f64>, body: &BodyScratch) -> (f64, Vector3<f64>, bool) {
+        match &self.kind {
+            Kind::Track(_) => {
+                let p = self.point(point, body);
+                (p.gap, p.normal, p.on_rail)
+            }
+            Kind::Flat(frame) => {
+                let flat = frame.offset - frame.normal.dot(point);
+                if self.rail.vertical.is_none() {
+                    return (flat, frame.normal, true);
+                }
+                let s = frame.s_origin + frame.along.dot(point);
+                (
+                    flat + self.rail.profile_value(s),
+                    frame.normal,
+                    self.rail.contains(s),
+                )
+            }
+        }
     }
 
     /// Gap [m] and gap rate [m/s] of a body point [m, body coordinates].
     #[inline]
     pub fn gap_and_rate(&self, point: &Vector3<f64>, body: &BodyScratch) -> (f64, f64) {
-        let w = angular(&body.velocity) - self.rail_angular_velocity;
-        let velocity = linear(&body.velocity) - self.rail_velocity + w.cross(point);
-        let flat = (
-            self.offset - self.normal.dot(point),
-            -self.normal.dot(&velocity),
-        );
-        if self.rail.vertical.is_none() {
-            return flat;
-        }
-        let (z, slope) = self.rail.profile_at(self.track_coordinate(point));
-        (flat.0 + z, flat.1 + slope * self.along.dot(&velocity))
+        let p = self.point(point, body);
+        (p.gap, p.rate)
     }
 
     /// Gap rate [m/s] of a body point [m, body coordinates].
     #[inline]
     pub fn gap_rate(&self, point: &Vector3<f64>, body: &BodyScratch) -> f64 {
-        self.gap_and_rate(point, body).1
+        self.point(point, body).rate
+    }
+
+    /// The face normal in body coordinates if it is the same for every point (a straight
+    /// rail); `None` for a track rail.
+    #[inline]
+    pub fn uniform_normal(&self) -> Option<Vector3<f64>> {
+        match &self.kind {
+            Kind::Flat(frame) => Some(frame.normal),
+            Kind::Track(_) => None,
+        }
+    }
+
+    /// Whether a body point lies over the rail's profile (and, for a track rail, the
+    /// alignment).
+    #[inline]
+    pub fn on_rail(&self, point: &Vector3<f64>, body: &BodyScratch) -> bool {
+        self.point(point, body).on_rail
     }
 }

@@ -2,14 +2,14 @@
 //! the element and the allowed range.
 
 use std::collections::HashMap;
+use std::sync::Arc;
 
 use nalgebra::{Matrix3, SymmetricEigen, Vector3, Vector6};
 
 use super::spec::{ControllerSpec, ElementSpec, JointSpec, JointType, ModelSpec};
-use super::Model;
+use super::{guideway, Model};
 use crate::control::{PdController, PiecewiseLinear};
 use crate::error::{check_finite, check_non_negative, check_positive, MaglevError, Result};
-use crate::guideway::{Profile, Rail};
 use crate::magnet::{CurrentDriver, ForceLaw, Magnet};
 use crate::multibody::joint::unit_quaternion;
 use crate::multibody::spatial::{rigid_inertia, Transform};
@@ -18,6 +18,11 @@ use crate::state::StateLayout;
 
 pub(super) fn build(spec: &ModelSpec) -> Result<Model> {
     let gravity = finite_vector("gravity", &spec.gravity, "m/s²")?;
+    let alignment = spec
+        .guideway
+        .as_ref()
+        .map(guideway::alignment)
+        .transpose()?;
     let order = topological_order(spec)?;
     let index_of: HashMap<&str, usize> = order
         .iter()
@@ -31,10 +36,33 @@ pub(super) fn build(spec: &ModelSpec) -> Result<Model> {
     for &s in &order {
         let b = &spec.bodies[s];
         let path = format!("bodies[{}]", b.name);
-        let mass = check_positive(&format!("{path}.mass"), b.mass, "kg")?;
+        let joint_path = format!("{path}.joint");
+        let (joint, mass, inertia_com) = if b.joint.kind == JointType::Track {
+            let joint = guideway::track_joint(&joint_path, &b.joint, alignment.as_ref())?;
+            if b.mass != 0.0 || b.inertia != [[0.0; 3]; 3] {
+                return Err(MaglevError::model(
+                    path,
+                    "a track frame is a moving reference frame, not a body: its mass and \
+                     inertia must be 0",
+                ));
+            }
+            if b.joint.position != [0.0; 3] || b.joint.orientation != [1.0, 0.0, 0.0, 0.0] {
+                return Err(MaglevError::model(
+                    joint_path,
+                    "a track frame is placed by the alignment: leave `position` and \
+                     `orientation` at their defaults",
+                ));
+            }
+            (joint, 0.0, Matrix3::zeros())
+        } else {
+            guideway::no_track_fields(&joint_path, &b.joint)?;
+            (
+                joint(&joint_path, &b.joint)?,
+                check_positive(&format!("{path}.mass"), b.mass, "kg")?,
+                inertia_tensor(&format!("{path}.inertia"), &b.inertia)?,
+            )
+        };
         let com = finite_vector(&format!("{path}.com"), &b.com, "m")?;
-        let inertia_com = inertia_tensor(&format!("{path}.inertia"), &b.inertia)?;
-        let joint = joint(&format!("{path}.joint"), &b.joint)?;
         let (jq, jv) = joint_initial(&format!("{path}.joint"), &joint, &b.joint)?;
         q0.extend(jq);
         v0.extend(jv);
@@ -60,7 +88,10 @@ pub(super) fn build(spec: &ModelSpec) -> Result<Model> {
             leaf_d_inverse: Default::default(),
         });
     }
-    let tree = Tree::new(bodies, gravity);
+    let tree = match &alignment {
+        Some(a) => Tree::new(bodies, gravity).with_guideway(Arc::clone(a)),
+        None => Tree::new(bodies, gravity),
+    };
 
     let mut rails = Vec::with_capacity(spec.rails.len());
     let mut rail_index = HashMap::new();
@@ -71,26 +102,11 @@ pub(super) fn build(spec: &ModelSpec) -> Result<Model> {
         }
         let origin = finite_vector(&format!("{path}.origin"), &r.origin, "m")?;
         let rotation = quaternion(&format!("{path}.orientation"), &r.orientation)?;
-        let mut rail = Rail::new(r.name.clone(), origin, rotation);
-        if let Some(b) = &r.body {
-            rail = rail.on_body(lookup(&index_of, b, &format!("{path}.body"), "body")?);
-        }
-        if let Some(p) = &r.vertical_profile {
-            let field = format!("{path}.vertical_profile");
-            let profile = Profile::new(p.s0, p.spacing, p.values.clone()).map_err(|e| match e {
-                MaglevError::InvalidParameter {
-                    name,
-                    value,
-                    allowed,
-                } => MaglevError::InvalidParameter {
-                    name: format!("{field}.{name}"),
-                    value,
-                    allowed,
-                },
-                other => other,
-            })?;
-            rail = rail.with_vertical_profile(profile);
-        }
+        let body = match &r.body {
+            Some(b) => Some(lookup(&index_of, b, &format!("{path}.body"), "body")?),
+            None => None,
+        };
+        let rail = guideway::rail(&path, r, (origin, rotation, body), alignment.as_ref())?;
         rails.push(rail);
     }
 
@@ -244,6 +260,7 @@ pub(super) fn build(spec: &ModelSpec) -> Result<Model> {
         .filter_map(|m| m.controller.as_ref())
         .flat_map(|c| c.breakpoints().collect::<Vec<_>>())
         .collect();
+    breakpoints.extend(guideway::joint_crossings(&tree));
     breakpoints.sort_by(f64::total_cmp);
     breakpoints.dedup();
 
@@ -419,6 +436,12 @@ fn joint(path: &str, j: &JointSpec) -> Result<Joint> {
         JointType::Revolute => Joint::Revolute {
             axis: axis("revolute")?,
         },
+        JointType::Track => {
+            return Err(MaglevError::model(
+                path,
+                "a track joint is built from the guideway",
+            ))
+        }
     })
 }
 
@@ -556,7 +579,7 @@ fn state_names(tree: &Tree) -> Vec<String> {
                     v.push(format!("{n}.{c}"));
                 }
             }
-            Joint::Fixed => {}
+            Joint::Fixed | Joint::Track(_) => {}
             Joint::Prismatic { .. } => {
                 q.push(format!("{n}.s"));
                 v.push(format!("{n}.s_rate"));
@@ -575,7 +598,7 @@ fn state_names(tree: &Tree) -> Vec<String> {
 /// singular gap (`c + c_pm <= 0`).
 fn check_initial_gaps(model: &Model) -> Result<()> {
     let mut ws = model.workspace();
-    model.kinematics_inplace(model.initial_state(), &mut ws);
+    model.kinematics_inplace(0.0, model.initial_state(), &mut ws);
     for m in &model.magnets {
         let gap = m.min_segment_gap(&model.rails[m.rail], &ws.bodies);
         if gap <= m.law.singular_gap() {

@@ -1,6 +1,7 @@
 //! The immutable model: bodies, rails, magnets and stops, validated from a [`ModelSpec`].
 
 mod build;
+mod guideway;
 pub mod spec;
 
 pub use spec::ModelSpec;

@@ -5,6 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::guideway::alignment::Section;
 use crate::magnet::ForceLaw;
 
 fn default_gravity() -> [f64; 3] {
@@ -47,6 +48,25 @@ pub struct ModelSpec {
     /// Force elements between two markers (action on `marker_i`, reaction on `marker_j`).
     #[serde(default)]
     pub elements: Vec<ElementSpec>,
+    /// The guideway's horizontal alignment, which track frames and track rails follow;
+    /// default none.
+    #[serde(default)]
+    pub guideway: Option<GuidewaySpec>,
+}
+
+/// A guideway alignment: sections chained from a start point and heading (see
+/// [`crate::guideway::alignment`] for the geometry and the cant sign).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GuidewaySpec {
+    /// World `(x, y)` of `s = 0` [m]; default `[0, 0]`.
+    #[serde(default)]
+    pub start_position: [f64; 2],
+    /// Heading at `s = 0` [rad], from world x towards world y; default 0.
+    #[serde(default)]
+    pub start_heading: f64,
+    /// Tangents, clothoids and arcs, at least one.
+    pub sections: Vec<Section>,
 }
 
 fn zero6() -> [f64; 6] {
@@ -211,12 +231,15 @@ pub enum ElementSpec {
 pub struct BodySpec {
     /// Unique name.
     pub name: String,
-    /// Mass [kg], finite and > 0.
+    /// Mass [kg], finite and > 0 (a track frame: 0, the default).
+    #[serde(default)]
     pub mass: f64,
     /// Centre of mass in body coordinates [m]; default at the body frame origin.
     #[serde(default)]
     pub com: [f64; 3],
-    /// Inertia tensor about the centre of mass in body axes [kg·m²], symmetric positive definite.
+    /// Inertia tensor about the centre of mass in body axes [kg·m²], symmetric positive
+    /// definite (a track frame: zero, the default).
+    #[serde(default)]
     pub inertia: [[f64; 3]; 3],
     /// The joint to the parent body (or ground).
     pub joint: JointSpec,
@@ -234,6 +257,10 @@ pub enum JointType {
     Prismatic,
     /// 1 DOF: rotation about `axis` of the joint frame [rad].
     Revolute,
+    /// 0 DOF, prescribed: the track frame of the guideway at `s(t) = s0 + speed·t +
+    /// acceleration·t²/2` (x along the tangent, y left, z up, canted). A root (parent: the
+    /// ground) with zero mass and inertia; needs a `guideway`.
+    Track,
 }
 
 /// A joint: its type, the joint frame in the parent and its initial coordinates.
@@ -263,6 +290,15 @@ pub struct JointSpec {
     /// prismatic/revolute `[ṡ]`/`[θ̇]`; default zero.
     #[serde(default)]
     pub v0: Option<Vec<f64>>,
+    /// Track joint: track coordinate at `t = 0` [m], on the alignment; default 0.
+    #[serde(default)]
+    pub s0: Option<f64>,
+    /// Track joint: speed along the track [m/s], finite; default 0.
+    #[serde(default)]
+    pub speed: Option<f64>,
+    /// Track joint: constant acceleration along the track [m/s²], finite; default 0.
+    #[serde(default)]
+    pub acceleration: Option<f64>,
 }
 
 /// A rail: a frame fixed in the world whose z axis is the gap normal (pointing from the
@@ -283,9 +319,34 @@ pub struct RailSpec {
     #[serde(default = "identity_quaternion")]
     pub orientation: [f64; 4],
     /// Displacement of the rail face along the gap normal over the track coordinate `s`
-    /// (irregularity plus any deflection); default none (a flat face).
+    /// (irregularity plus any deflection); for a track rail, along the canted up axis over
+    /// the alignment's `s`. Default none (a flat face).
     #[serde(default)]
     pub vertical_profile: Option<ProfileSpec>,
+    /// A track rail's displacement along the canted left axis over the alignment's `s`
+    /// [m]; default none.
+    #[serde(default)]
+    pub lateral_profile: Option<ProfileSpec>,
+    /// Makes this a rail that follows the guideway's alignment, placed in its
+    /// cross-section (then `origin`, `orientation` and `body` keep their defaults).
+    #[serde(default)]
+    pub track: Option<TrackRailSpec>,
+}
+
+/// Where a track rail's face sits in the track's cross-section.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackRailSpec {
+    /// Lateral offset of the face from the centre line [m], + left; default 0.
+    #[serde(default)]
+    pub lateral: f64,
+    /// Height of the face above the canted track plane [m]; default 0.
+    #[serde(default)]
+    pub height: f64,
+    /// Roll of the face normal about the tangent [rad]: 0 (default) points it up (a rail
+    /// above the magnet), ±π/2 makes a lateral (guidance) face.
+    #[serde(default)]
+    pub roll: f64,
 }
 
 /// A profile sampled on a uniform grid of the track coordinate, interpolated by a C2 cubic

@@ -3,6 +3,7 @@
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3, Vector6};
 
 use super::spatial::Transform;
+use crate::guideway::track::TrackMotion;
 
 /// A joint between a body and its parent, in the joint frame fixed on the parent.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -23,6 +24,10 @@ pub enum Joint {
         /// Unit axis in joint-frame (= body) coordinates.
         axis: Vector3<f64>,
     },
+    /// 0 DOF, prescribed: the body is the track frame of the guideway at `s(t)` (a root
+    /// only; its pose, velocity and acceleration come from the alignment, see
+    /// [`super::Tree::kinematics_inplace`]).
+    Track(TrackMotion),
 }
 
 impl Joint {
@@ -30,7 +35,7 @@ impl Joint {
     pub fn nq(&self) -> usize {
         match self {
             Joint::Free => 7,
-            Joint::Fixed => 0,
+            Joint::Fixed | Joint::Track(_) => 0,
             Joint::Prismatic { .. } | Joint::Revolute { .. } => 1,
         }
     }
@@ -39,7 +44,7 @@ impl Joint {
     pub fn nv(&self) -> usize {
         match self {
             Joint::Free => 6,
-            Joint::Fixed => 0,
+            Joint::Fixed | Joint::Track(_) => 0,
             Joint::Prismatic { .. } | Joint::Revolute { .. } => 1,
         }
     }
@@ -48,7 +53,7 @@ impl Joint {
     pub fn rest_q(&self) -> Vec<f64> {
         match self {
             Joint::Free => vec![0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0],
-            Joint::Fixed => vec![],
+            Joint::Fixed | Joint::Track(_) => vec![],
             _ => vec![0.0],
         }
     }
@@ -64,7 +69,7 @@ impl Joint {
                     trans: Vector3::new(q[0], q[1], q[2]),
                 }
             }
-            Joint::Fixed => Transform::identity(),
+            Joint::Fixed | Joint::Track(_) => Transform::identity(),
             Joint::Prismatic { axis } => Transform {
                 rot: Matrix3::identity(),
                 trans: axis * q[0],
@@ -84,7 +89,7 @@ impl Joint {
     pub fn motion(&self, v: &[f64]) -> Vector6<f64> {
         match self {
             Joint::Free => Vector6::new(v[0], v[1], v[2], v[3], v[4], v[5]),
-            Joint::Fixed => Vector6::zeros(),
+            Joint::Fixed | Joint::Track(_) => Vector6::zeros(),
             Joint::Prismatic { axis } => {
                 Vector6::new(0.0, 0.0, 0.0, axis.x * v[0], axis.y * v[0], axis.z * v[0])
             }
@@ -112,7 +117,7 @@ impl Joint {
                 q_rate[5] = 0.5 * (w * r + z * p - x * s);
                 q_rate[6] = 0.5 * (w * s + x * r - y * p);
             }
-            Joint::Fixed => {}
+            Joint::Fixed | Joint::Track(_) => {}
             Joint::Prismatic { .. } | Joint::Revolute { .. } => q_rate[0] = v[0],
         }
     }

@@ -1,10 +1,14 @@
 //! The kinematic tree: bodies in joint coordinates, forward kinematics and the
 //! articulated-body algorithm (Featherstone), O(n) in the number of bodies.
 
+use std::sync::Arc;
+
 use nalgebra::{Cholesky, Matrix3, Matrix6, Vector3, Vector6};
 
 use super::joint::Joint;
 use super::spatial::{cross_force, cross_motion, linear, spatial, Transform};
+use crate::guideway::track::TrackMotion;
+use crate::guideway::{Alignment, CrossSection};
 
 /// A rigid body with the joint connecting it to its parent.
 #[derive(Debug, Clone)]
@@ -69,8 +73,12 @@ pub struct BodyScratch {
     pub x_world: Transform,
     /// Spatial velocity in body coordinates.
     pub velocity: Vector6<f64>,
-    /// Velocity-product acceleration `v × S q̇`.
+    /// Velocity-product acceleration `v × S q̇`; for a track frame, its prescribed spatial
+    /// acceleration.
     pub bias: Vector6<f64>,
+    /// The cross-section of the track frame this body descends from (itself, for a track
+    /// frame), `None` without one: where rail lookups on its points start.
+    pub track: Option<CrossSection>,
     /// Spatial acceleration in body coordinates (after [`Tree::forward_dynamics_inplace`]).
     pub acceleration: Vector6<f64>,
     /// External force on the body at its origin in body coordinates (input to the dynamics).
@@ -148,6 +156,8 @@ pub struct Tree {
     pub nq: usize,
     /// Number of velocity coordinates.
     pub nv: usize,
+    /// The guideway's alignment that track frames follow (`None`: no track frames).
+    pub guideway: Option<Arc<Alignment>>,
 }
 
 impl Tree {
@@ -185,7 +195,63 @@ impl Tree {
             gravity,
             nq,
             nv,
+            guideway: None,
         }
+    }
+
+    /// The same tree whose track frames follow `alignment`.
+    pub fn with_guideway(mut self, alignment: Arc<Alignment>) -> Self {
+        self.guideway = Some(alignment);
+        self
+    }
+
+    /// Pose (world → frame), spatial velocity and spatial acceleration (frame coordinates)
+    /// of a track frame at time `t` [s], and its cross-section.
+    ///
+    /// With `s(t)`, `ṡ`, `s̈` from `motion` and the alignment's heading `ψ`, curvature `κ`,
+    /// curvature rate `κ'`, cant `φ` and cant rate `φ'` at `s` (clamped to the alignment;
+    /// `φ'' = 0` within a section): the frame rotates at `ω = ṡ (κ ẑ + φ' t)`, i.e.
+    /// `ṡ (φ', κ sin φ, κ cos φ)` in its own axes, and its origin moves at `ṡ t`. Its
+    /// spatial acceleration is `[ω̇; a_O − ω × v_O]` with
+    /// `ω̇ = s̈ (φ', κ sin φ, κ cos φ) + ṡ² (0, κ' sin φ + κ φ' cos φ, κ' cos φ − κ φ' sin φ)`
+    /// and `a_O − ω × v_O = (s̈, 0, 0)` (the centripetal `ṡ² κ n_h` is exactly `ω × v_O`).
+    pub fn track_frame_motion(
+        alignment: &Alignment,
+        motion: &TrackMotion,
+        t: f64,
+    ) -> (Transform, Vector6<f64>, Vector6<f64>, CrossSection) {
+        let (s, s_rate) = motion.station(t);
+        let section = CrossSection::at(alignment, s);
+        let point = alignment
+            .evaluate(section.s)
+            .expect("a clamped track coordinate lies on the alignment");
+        let (sin_cant, cos_cant) = point.cant.sin_cos();
+        let (kappa, kappa_rate, cant_rate) =
+            (point.curvature, point.curvature_rate, point.cant_rate);
+        let turn = Vector3::new(cant_rate, kappa * sin_cant, kappa * cos_cant);
+        let turn_rate = Vector3::new(
+            0.0,
+            kappa_rate * sin_cant + kappa * cant_rate * cos_cant,
+            kappa_rate * cos_cant - kappa * cant_rate * sin_cant,
+        );
+        let s_accel = motion.acceleration;
+        let rot = Matrix3::from_rows(&[
+            section.along.transpose(),
+            section.left.transpose(),
+            section.up.transpose(),
+        ]);
+        (
+            Transform {
+                rot,
+                trans: section.origin,
+            },
+            spatial(&(turn * s_rate), &Vector3::new(s_rate, 0.0, 0.0)),
+            spatial(
+                &(turn * s_accel + turn_rate * (s_rate * s_rate)),
+                &Vector3::new(s_accel, 0.0, 0.0),
+            ),
+            section,
+        )
     }
 
     /// Fresh per-body scratch for this tree.
@@ -193,11 +259,23 @@ impl Tree {
         vec![BodyScratch::default(); self.bodies.len()]
     }
 
-    /// Forward kinematics: poses, velocities and bias accelerations of all bodies, and the
-    /// gravity force on each body written into its `external_force` (the starting point
-    /// for force elements to add to).
-    pub fn kinematics_inplace(&self, q: &[f64], v: &[f64], scratch: &mut [BodyScratch]) {
+    /// Forward kinematics at time `t` [s] (track frames move with it): poses, velocities
+    /// and bias accelerations of all bodies, and the gravity force on each body written
+    /// into its `external_force` (the starting point for force elements to add to).
+    pub fn kinematics_inplace(&self, t: f64, q: &[f64], v: &[f64], scratch: &mut [BodyScratch]) {
         for (k, body) in self.bodies.iter().enumerate() {
+            if let (Joint::Track(motion), Some(alignment)) = (&body.joint, &self.guideway) {
+                let (x_world, velocity, acceleration, section) =
+                    Self::track_frame_motion(alignment, motion, t);
+                let s = &mut scratch[k];
+                s.x_up = x_world;
+                s.x_world = x_world;
+                s.velocity = velocity;
+                s.bias = acceleration;
+                s.track = Some(section);
+                s.external_force = Vector6::zeros();
+                continue;
+            }
             let qj = &q[body.q_offset..body.q_offset + body.joint.nq()];
             let vj = &v[body.v_offset..body.v_offset + body.joint.nv()];
             let joint_transform = body.joint.transform(qj);
@@ -212,9 +290,10 @@ impl Tree {
                 joint_transform.compose(&body.tree)
             };
             let joint_velocity = body.joint.motion(vj);
-            let (x_world, velocity, bias) = match body.parent {
+            let (x_world, velocity, bias, track) = match body.parent {
                 Some(p) => {
                     let parent = &scratch[p];
+                    let track = parent.track;
                     let (x_world, carried) = if body.pure_translation {
                         let w = super::spatial::angular(&parent.velocity);
                         let v = linear(&parent.velocity);
@@ -233,15 +312,16 @@ impl Tree {
                         )
                     };
                     let vel = carried + joint_velocity;
-                    (x_world, vel, cross_motion(&vel, &joint_velocity))
+                    (x_world, vel, cross_motion(&vel, &joint_velocity), track)
                 }
-                None => (x_up, joint_velocity, Vector6::zeros()),
+                None => (x_up, joint_velocity, Vector6::zeros(), None),
             };
             let s = &mut scratch[k];
             s.x_up = x_up;
             s.x_world = x_world;
             s.velocity = velocity;
             s.bias = bias;
+            s.track = track;
             let weight = x_world.rot * (self.gravity * body.mass);
             s.external_force = spatial(&body.com.cross(&weight), &weight);
         }
@@ -283,7 +363,7 @@ impl Tree {
                     }
                     s.u_vector = Vector6::from_column_slice(tau) - pa;
                 }
-                Joint::Fixed => {}
+                Joint::Fixed | Joint::Track(_) => {}
                 Joint::Prismatic { .. } | Joint::Revolute { .. } => {
                     let axis = body.joint.motion(&[1.0]);
                     let u = if body.is_leaf { body.leaf_u } else { ia * axis };
@@ -304,7 +384,7 @@ impl Tree {
                 }
             };
             let (to_parent_inertia, pa_child) = match body.joint {
-                Joint::Free => continue,
+                Joint::Free | Joint::Track(_) => continue,
                 Joint::Fixed => (up_inertia(&s.x_up, ia), pa + ia * s.bias),
                 Joint::Prismatic { .. } | Joint::Revolute { .. } => {
                     let u = s.u_column;
@@ -354,6 +434,7 @@ impl Tree {
                     base.unwrap_or_default() + acc
                 }
                 Joint::Fixed => base.unwrap_or_default(),
+                Joint::Track(_) => s.bias,
                 Joint::Prismatic { .. } | Joint::Revolute { .. } => {
                     let base = base.unwrap_or_default();
                     let u = s.u_column;
@@ -397,7 +478,7 @@ impl Tree {
 fn joint_space_inverse(joint: &Joint, inertia: &Matrix6<f64>) -> Matrix6<f64> {
     match joint {
         Joint::Free => spd_inverse(inertia),
-        Joint::Fixed => Matrix6::zeros(),
+        Joint::Fixed | Joint::Track(_) => Matrix6::zeros(),
         Joint::Prismatic { .. } | Joint::Revolute { .. } => {
             let s = joint.motion(&[1.0]);
             let mut m = Matrix6::zeros();

@@ -1,6 +1,7 @@
 //! The thin pyo3 layer: converts arguments and results, maps core errors onto the
 //! `MaglevError` exception tree, and runs all core work with the GIL released.
 
+mod alignment;
 mod errors;
 
 use std::sync::Arc;
@@ -92,6 +93,7 @@ impl PyModel {
                 Joint::Fixed => "fixed",
                 Joint::Prismatic { .. } => "prismatic",
                 Joint::Revolute { .. } => "revolute",
+                Joint::Track(_) => "track",
             };
             d.set_item("body", &b.name)?;
             d.set_item("type", kind)?;
@@ -240,6 +242,7 @@ fn output_dict<'py>(
 #[pymodule]
 fn _maglev(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyModel>()?;
+    m.add_class::<alignment::PyAlignment>()?;
     errors::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

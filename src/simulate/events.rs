@@ -4,9 +4,8 @@
 //! (the first stage of the next RK4 step, the last stage of a DOPRI5 step, or an output
 //! sample), so detecting events costs no extra evaluation.
 
-use crate::magnet::GapFrame;
 use crate::model::Model;
-use crate::multibody::{Contact, ElementKind};
+use crate::multibody::{Contact, ElementKind, Joint};
 use crate::state::Workspace;
 
 /// What happened.
@@ -24,7 +23,8 @@ pub enum EventKind {
     EndStopContact,
     /// An end stop released.
     EndStopRelease,
-    /// A magnet or stop point left its rail's profile (ran off the guideway); the run stops.
+    /// A magnet or stop point left its rail's profile or the alignment, or a track frame
+    /// left the alignment (ran off the guideway); the run stops.
     EndOfGuideway,
     /// A pole-face segment reached zero gap; the run stops.
     Collision,
@@ -237,11 +237,24 @@ impl EventMonitor {
             );
             *tracked = after;
         }
-        for m in &model.magnets {
-            let frame = GapFrame::new(&model.rails[m.rail], &ws.bodies[m.body], &ws.bodies);
-            if !m.segment_points.iter().all(|p| frame.on_rail(p)) {
+        for (m, out) in model.magnets.iter().zip(&ws.magnets) {
+            if !out.on_rail {
                 self.push(t1, EventKind::EndOfGuideway, &m.name);
                 return true;
+            }
+        }
+        for (stop, out) in model.stops.iter().zip(&ws.stops) {
+            if !out.on_rail {
+                self.push(t1, EventKind::EndOfGuideway, &stop.name);
+                return true;
+            }
+        }
+        for (body, scratch) in model.tree.bodies.iter().zip(&ws.bodies) {
+            if let (Joint::Track(_), Some(section)) = (&body.joint, &scratch.track) {
+                if !section.on_alignment {
+                    self.push(t1, EventKind::EndOfGuideway, &body.name);
+                    return true;
+                }
             }
         }
         for (m, out) in model.magnets.iter().zip(&ws.magnets) {

@@ -50,6 +50,8 @@ pub struct MagnetScratch {
     pub force: f64,
     /// Smallest segment gap [m].
     pub min_segment_gap: f64,
+    /// Whether every segment lies over the rail (profiles and alignment).
+    pub on_rail: bool,
 }
 
 /// What a stop evaluation left behind.
@@ -61,6 +63,8 @@ pub struct StopScratch {
     pub force: f64,
     /// Contact side.
     pub contact: Contact,
+    /// Whether the stop point lies over the rail (profiles and alignment).
+    pub on_rail: bool,
 }
 
 /// Scratch buffers of one run, sized at construction: nothing is allocated per step.

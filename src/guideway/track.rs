@@ -1,0 +1,273 @@
+//! Rails that follow the alignment and the track-following frame: the track's
+//! cross-section at any `s`, the projection of a world point onto it, and the gap of a
+//! point against a rail face placed in that cross-section.
+//!
+//! # Cross-section
+//! At track coordinate `s` the track frame (see [`super::alignment`]) has origin `c(s)` on
+//! the centre line and axes `t` (along, horizontal), `y_t` (left, canted), `z_t` (up, canted);
+//! `n_h = (−sin ψ, cos ψ, 0)` is the horizontal left normal, so `y_t = cos φ n_h + sin φ ẑ`
+//! and `z_t = −sin φ n_h + cos φ ẑ`. The cross-section is the plane through `c(s)` normal to
+//! `t`: a world point `r` belongs to the cross-section at `s_r` where
+//! `f(s) = (r − c(s))·t(s) = 0`. Its local coordinates are `ρ_y = (r − c)·y_t`,
+//! `ρ_z = (r − c)·z_t` [m].
+//!
+//! # Rail face
+//! A rail at lateral offset `d` [m, + left], height `h` [m, + up] and face roll `θ` [rad]
+//! carries a vertical profile `Z(s)` (along `z_t`) and a lateral profile `Y(s)` (along `y_t`)
+//! [m]; its face passes through `P(s) = c + (d + Y) y_t + (h + Z) z_t` with normal
+//! `n = n_y y_t + n_z z_t`, `(n_y, n_z) = (−sin θ, cos θ)` (θ = 0: normal up, the rail above
+//! the magnet). The gap of `r` is `g = n·(P(s_r) − r) = n_y (d + Y − ρ_y) + n_z (h + Z − ρ_z)`.
+//!
+//! # Gap rate
+//! Differentiating along the motion `ṙ` of the point (the rail is fixed in the world):
+//! `ṡ_r = t·ṙ / (1 − κ (r − c)·n_h)`, and with `y_t' = φ' z_t − κ cos φ t`,
+//! `z_t' = −φ' y_t + κ sin φ t` (`φ' = dφ/ds`) and `(r − c)·t = 0`,
+//! `ρ̇_y = ṙ·y_t + ṡ_r φ' ρ_z`, `ρ̇_z = ṙ·z_t − ṡ_r φ' ρ_y`, so
+//! `ġ = n_y (Y' ṡ_r − ρ̇_y) + n_z (Z' ṡ_r − ρ̇_z)`. A cant ramp therefore raises a rail at
+//! lateral `d` with slope `φ' d` along the track, as the magnets feel it.
+//!
+//! # Projection
+//! `s_r` is found by Newton's method on `f` with the step of the osculating circle,
+//! `Δs = atan2(κ f, 1 − κ (r − c)·n_h) / κ` (`Δs = f` for `κ = 0`), exact in one step on
+//! tangents and arcs, from a start cross-section (the body's track frame, or the previous
+//! point's). It stops when `|Δs| ≤` [`PROJECTION_TOLERANCE`].
+
+use std::sync::Arc;
+
+use nalgebra::Vector3;
+
+use super::alignment::{Alignment, AlignmentPoint};
+use super::profile::Profile;
+
+/// Largest Newton step [m] after which a projection is accepted (the cross-section's
+/// error is then below 1e-13 m in the gap for any rail slope below 1e-2).
+pub const PROJECTION_TOLERANCE: f64 = 1e-11;
+
+/// Most Newton iterations of one projection (two suffice on railway curves from a start
+/// within a few metres; more means the point is far from the alignment).
+pub const MAX_PROJECTION_ITERATIONS: usize = 12;
+
+/// The track's cross-section at one track coordinate.
+#[derive(Debug, Clone, Copy)]
+pub struct CrossSection {
+    /// Track coordinate [m], clamped to the alignment.
+    pub s: f64,
+    /// Whether the unclamped coordinate lies on the alignment.
+    pub on_alignment: bool,
+    /// Centre-line point `c(s)` [m, world].
+    pub origin: Vector3<f64>,
+    /// Tangent `t` (world).
+    pub along: Vector3<f64>,
+    /// Horizontal left normal `n_h` (world).
+    pub level_left: Vector3<f64>,
+    /// Canted left axis `y_t` (world).
+    pub left: Vector3<f64>,
+    /// Canted up axis `z_t` (world).
+    pub up: Vector3<f64>,
+    /// Curvature `κ` [1/m].
+    pub curvature: f64,
+    /// Cant rate `φ' = dφ/ds` [rad/m].
+    pub cant_rate: f64,
+}
+
+impl CrossSection {
+    /// The cross-section of an evaluated alignment point at `s` [m].
+    #[inline]
+    pub fn of_point(point: &AlignmentPoint, s: f64, on_alignment: bool) -> Self {
+        let (sin_heading, cos_heading) = point.heading.sin_cos();
+        let (sin_cant, cos_cant) = point.cant.sin_cos();
+        let level_left = Vector3::new(-sin_heading, cos_heading, 0.0);
+        let vertical = Vector3::z();
+        Self {
+            s,
+            on_alignment,
+            origin: Vector3::new(point.position.x, point.position.y, 0.0),
+            along: Vector3::new(cos_heading, sin_heading, 0.0),
+            level_left,
+            left: level_left * cos_cant + vertical * sin_cant,
+            up: vertical * cos_cant - level_left * sin_cant,
+            curvature: point.curvature,
+            cant_rate: point.cant_rate,
+        }
+    }
+
+    /// The cross-section at `s` [m]; outside the alignment (or NaN) it is the one at the
+    /// nearest end with `on_alignment = false` (the event monitor ends the run; nothing is
+    /// extrapolated).
+    #[inline]
+    pub fn at(alignment: &Alignment, s: f64) -> Self {
+        let on_alignment = alignment.contains(s);
+        let clamped = if on_alignment {
+            s
+        } else if s > alignment.length() {
+            alignment.length()
+        } else {
+            0.0
+        };
+        let point = alignment
+            .evaluate(clamped)
+            .expect("a clamped track coordinate lies on the alignment");
+        Self::of_point(&point, clamped, on_alignment)
+    }
+
+    /// The Newton step [m] towards the cross-section of world point `r` [m].
+    #[inline]
+    fn step_towards(&self, r: &Vector3<f64>) -> f64 {
+        let offset = r - self.origin;
+        let f = offset.dot(&self.along);
+        let denominator = 1.0 - self.curvature * offset.dot(&self.level_left);
+        if self.curvature == 0.0 {
+            f
+        } else {
+            (self.curvature * f).atan2(denominator) / self.curvature
+        }
+    }
+
+    /// The cross-section holding world point `r` [m], by Newton from `self`; `None` if the
+    /// iteration does not settle (a point far from the alignment). Its `on_alignment` is
+    /// false if the point lies beyond an end.
+    #[inline]
+    pub fn project(&self, alignment: &Alignment, r: &Vector3<f64>) -> Option<Self> {
+        let mut section = *self;
+        for _ in 0..MAX_PROJECTION_ITERATIONS {
+            let step = section.step_towards(r);
+            if step.abs() <= PROJECTION_TOLERANCE {
+                return Some(section);
+            }
+            let target = section.s + step;
+            if !target.is_finite() {
+                return None;
+            }
+            let next = Self::at(alignment, target);
+            if !next.on_alignment && next.s == section.s {
+                // Pinned at an end: the point lies beyond it.
+                return Some(next);
+            }
+            section = next;
+        }
+        None
+    }
+}
+
+/// The prescribed motion of a track-following frame along the alignment:
+/// `s(t) = s0 + speed·t + acceleration·t²/2`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackMotion {
+    /// Track coordinate at `t = 0` [m].
+    pub s0: f64,
+    /// Speed along the track at `t = 0` [m/s]; default 0.
+    pub speed: f64,
+    /// Constant acceleration along the track [m/s²]; default 0.
+    pub acceleration: f64,
+}
+
+impl TrackMotion {
+    /// `(s [m], ṡ [m/s])` at time `t` [s].
+    #[inline]
+    pub fn station(&self, t: f64) -> (f64, f64) {
+        (
+            self.s0 + t * (self.speed + 0.5 * self.acceleration * t),
+            self.speed + self.acceleration * t,
+        )
+    }
+}
+
+/// Where a rail sits in the track's cross-section, and its face normal.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackPlacement {
+    /// Lateral offset `d` of the face point from the centre line [m], + left; default 0.
+    pub lateral: f64,
+    /// Height `h` of the face point above the canted track plane [m]; default 0.
+    pub height: f64,
+    /// Roll `θ` of the face normal about the track tangent [rad]; default 0 (normal up).
+    pub roll: f64,
+    /// `n_y = −sin θ`.
+    pub normal_left: f64,
+    /// `n_z = cos θ`.
+    pub normal_up: f64,
+}
+
+impl TrackPlacement {
+    /// A placement from offset `lateral` [m], `height` [m] and face `roll` [rad].
+    pub fn new(lateral: f64, height: f64, roll: f64) -> Self {
+        let (sin_roll, cos_roll) = roll.sin_cos();
+        Self {
+            lateral,
+            height,
+            roll,
+            normal_left: -sin_roll,
+            normal_up: cos_roll,
+        }
+    }
+}
+
+/// A rail that follows the alignment: its placement and the alignment it follows.
+#[derive(Debug, Clone)]
+pub struct TrackRail {
+    /// Where the face sits in the cross-section.
+    pub placement: TrackPlacement,
+    /// The guideway's alignment (shared with the model and the track frames).
+    pub alignment: Arc<Alignment>,
+}
+
+/// The gap of one point against a track rail.
+#[derive(Debug, Clone, Copy)]
+pub struct TrackGap {
+    /// Gap [m].
+    pub gap: f64,
+    /// Gap rate [m/s].
+    pub rate: f64,
+    /// Face normal (world), pointing from the point towards the face.
+    pub normal: Vector3<f64>,
+    /// Whether the point lies over the alignment and the rail's profiles.
+    pub on_rail: bool,
+}
+
+/// Profile value and slope at `s` [m] (clamped to its range), `(0, 0)` without one.
+#[inline]
+fn profile_at(profile: Option<&Profile>, s: f64) -> (f64, f64) {
+    match profile {
+        None => (0.0, 0.0),
+        Some(p) => p
+            .value_slope(s.clamp(p.s_min(), p.s_max()))
+            .unwrap_or((0.0, 0.0)),
+    }
+}
+
+impl TrackRail {
+    /// Gap of world point `r` [m] moving at `r_rate` [m/s] in cross-section `section`
+    /// (the point's own, from [`CrossSection::project`]), with the rail's vertical and
+    /// lateral profiles.
+    #[inline]
+    pub fn gap(
+        &self,
+        section: &CrossSection,
+        r: &Vector3<f64>,
+        r_rate: &Vector3<f64>,
+        vertical: Option<&Profile>,
+        lateral: Option<&Profile>,
+    ) -> TrackGap {
+        let p = &self.placement;
+        let offset = r - section.origin;
+        let (rho_left, rho_up) = (offset.dot(&section.left), offset.dot(&section.up));
+        let (z, z_slope) = profile_at(vertical, section.s);
+        let (y, y_slope) = profile_at(lateral, section.s);
+        let gap =
+            p.normal_left * (p.lateral + y - rho_left) + p.normal_up * (p.height + z - rho_up);
+        let s_rate =
+            section.along.dot(r_rate) / (1.0 - section.curvature * offset.dot(&section.level_left));
+        let twist = s_rate * section.cant_rate;
+        let rho_left_rate = section.left.dot(r_rate) + twist * rho_up;
+        let rho_up_rate = section.up.dot(r_rate) - twist * rho_left;
+        let rate = p.normal_left * (y_slope * s_rate - rho_left_rate)
+            + p.normal_up * (z_slope * s_rate - rho_up_rate);
+        let on_profiles = vertical.is_none_or(|q| q.contains(section.s))
+            && lateral.is_none_or(|q| q.contains(section.s));
+        TrackGap {
+            gap,
+            rate,
+            normal: section.left * p.normal_left + section.up * p.normal_up,
+            on_rail: section.on_alignment && on_profiles,
+        }
+    }
+}
