@@ -4,8 +4,9 @@ Python scenarios; run it after changing a scenario's defaults."""
 import json
 from pathlib import Path
 
-from maglev.scenarios import ConveyorDesign, liftoff_model, rail_profiles
-from maglev.scenarios.running import running_model
+from maglev.guideway import curve
+from maglev.scenarios import ConveyorDesign, TrackRun, liftoff_model, rail_profiles
+from maglev.scenarios.running import START_X, running_model
 
 DATA = Path(__file__).resolve().parent / "data"
 
@@ -15,12 +16,19 @@ MODELS = {
 }
 
 
-def running_case(flat: bool = False) -> dict:
+#: The curved guideway of the curved benchmark: 4 m tangent, 6 m transition to R = 30 m
+#: with the balancing cant at 3 m/s, 10 m arc, 6 m transition, 6 m tangent (32 m).
+CURVE = curve(30.0, 6.0, 10.0, speed=3.0, lead_in=4.0, lead_out=6.0)
+
+
+def running_case(flat: bool = False, curved: bool = False) -> dict:
     """The 3 m/s run over 30 m with secondary suspension (25 kN/m, irregularity seed 0):
-    ``{"spec": …, "y0": […], "t_end": …}`` (``flat``: the same without rail profiles)."""
+    ``{"spec": …, "y0": […], "t_end": …}`` (``flat``: the same without rail profiles;
+    ``curved``: riding a track frame over :data:`CURVE`)."""
     design = ConveyorDesign(secondary_stiffness=25.0e3)
     profiles = None if flat else rail_profiles(32.0, seed=0)
-    _, builder, y0, _ = running_model(design, profiles, 3.0)
+    track = TrackRun(CURVE, START_X, 3.0) if curved else None
+    _, builder, y0, _ = running_model(design, profiles, 3.0, track)
     return {"spec": builder.spec(), "y0": y0.tolist(), "t_end": 30.0 / 3.0}
 
 
@@ -29,6 +37,7 @@ def specs() -> dict[str, dict]:
     out = {name: liftoff_model(design)[2].spec() for name, design in MODELS.items()}
     out["conveyor_running.json"] = running_case()
     out["conveyor_running_flat.json"] = running_case(flat=True)
+    out["conveyor_running_curve.json"] = running_case(curved=True)
     return out
 
 

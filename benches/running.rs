@@ -1,6 +1,7 @@
 //! Benchmark of the conveyor with secondary suspension running at 3 m/s over 30 m of
 //! irregular rail (10 s; saved by `benches/make_data.py` as `data/conveyor_running.json`),
-//! and of the same run on flat rails, to measure what the guideway lookups cost.
+//! of the same run on flat rails, to measure what the guideway lookups cost, and of the
+//! same run riding a track frame through a canted curve (R = 30 m, `conveyor_running_curve`).
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -57,6 +58,7 @@ fn timed(c: &Case, p: &IntegrationParameters, runs: usize) -> (f64, u64) {
 fn bench(c: &mut Criterion) {
     let running = case(include_str!("data/conveyor_running.json"));
     let flat = case(include_str!("data/conveyor_running_flat.json"));
+    let curved = case(include_str!("data/conveyor_running_curve.json"));
     for (name, method, dt) in [
         ("rk4 dt=1ms", Method::Rk4, 1e-3),
         ("rk4 dt=0.1ms", Method::Rk4, 1e-4),
@@ -75,10 +77,24 @@ fn bench(c: &mut Criterion) {
             t_flat / flat_steps as f64 * 1e6,
             100.0 * (1.0 - (t_flat / flat_steps as f64) / (t_run / steps as f64))
         );
+        let (t_curve, curve_steps) = timed(&curved, &p, 7);
+        println!(
+            "  the same through the R = 30 m canted curve on a track frame: {:.2} ms, \
+             {:.3} µs/step, real-time factor {:.0}; guideway lookups (alignment and \
+             profiles) {:.1} % of a step against the flat straight rails",
+            t_curve * 1e3,
+            t_curve / curve_steps as f64 * 1e6,
+            curved.t_end / t_curve,
+            100.0 * (1.0 - (t_flat / flat_steps as f64) / (t_curve / curve_steps as f64))
+        );
     }
     let mut group = c.benchmark_group("conveyor_running_10s");
     group.sample_size(10);
-    for (name, case) in [("irregular rails", &running), ("flat rails", &flat)] {
+    for (name, case) in [
+        ("irregular rails", &running),
+        ("flat rails", &flat),
+        ("canted curve", &curved),
+    ] {
         let p = params(Method::Rk4, 1e-3, case.t_end);
         group.bench_function(name, |b| {
             b.iter(|| simulate(black_box(&case.model), black_box(&p), Some(&case.y0)).unwrap())

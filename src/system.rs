@@ -18,7 +18,8 @@ impl Model {
         let (q, rest) = y.split_at(nq);
         let (v, x) = rest.split_at(nv);
         let x_offset = nq + nv;
-        self.tree.kinematics_inplace(t, q, v, &mut ws.bodies);
+        self.tree
+            .kinematics_inplace((t, ws.mode_time), q, v, &mut ws.bodies);
 
         let mode_time = ws.mode_time;
         let Workspace {
@@ -127,24 +128,39 @@ impl Model {
 
         self.tree
             .forward_dynamics_inplace(&mut ws.bodies, &ws.joint_force, &mut ws.qdd);
-        for b in &self.tree.bodies {
+        for (k, b) in self.tree.bodies.iter().enumerate() {
             let (qo, vo) = (b.q_offset, b.v_offset);
             let (nqj, nvj) = (b.joint.nq(), b.joint.nv());
-            b.joint.q_rate_into(
-                &q[qo..qo + nqj],
-                &v[vo..vo + nvj],
-                &mut y_rate[qo..qo + nqj],
-            );
+            if b.absolute_velocity {
+                let relative = self
+                    .tree
+                    .relative_joint_velocity(k, &v[vo..vo + nvj], &ws.bodies);
+                b.joint.q_rate_into(
+                    &q[qo..qo + nqj],
+                    relative.as_slice(),
+                    &mut y_rate[qo..qo + nqj],
+                );
+            } else {
+                b.joint.q_rate_into(
+                    &q[qo..qo + nqj],
+                    &v[vo..vo + nvj],
+                    &mut y_rate[qo..qo + nqj],
+                );
+            }
         }
         y_rate[nq..nq + nv].copy_from_slice(&ws.qdd);
     }
 
     /// Forward kinematics of the bodies at time `t` [s] and state `y` into `ws` (poses and
-    /// velocities).
+    /// velocities; `ws.mode_time` picks the side of a section joint).
     pub fn kinematics_inplace(&self, t: f64, y: &[f64], ws: &mut Workspace) {
         let (q, rest) = y.split_at(self.layout.nq);
-        self.tree
-            .kinematics_inplace(t, q, &rest[..self.layout.nv], &mut ws.bodies);
+        self.tree.kinematics_inplace(
+            (t, ws.mode_time),
+            q,
+            &rest[..self.layout.nv],
+            &mut ws.bodies,
+        );
     }
 
     /// Normalises the quaternions of `y` in place.

@@ -291,7 +291,12 @@ fn a_free_body_at_relative_rest_falls_at_the_closed_form_relative_acceleration()
     spec["rails"] = json!([]);
     let model = Model::from_json(&spec.to_string()).unwrap();
     let mut ws = model.workspace();
-    let y = model.initial_state().to_vec();
+    // At relative rest at time t: the car's (absolute) velocity coordinates are the frame's.
+    let mut y = model.initial_state().to_vec();
+    let (nq, nv) = (model.layout.nq, model.layout.nv);
+    let (q, v) = y.split_at_mut(nq);
+    v[..nv].fill(0.0);
+    model.tree.absolute_velocities_inplace(t, q, &mut v[..nv]);
     let mut rate = vec![0.0; y.len()];
     model.derivative_into(t, &y, &mut rate, &mut ws);
 
@@ -314,9 +319,12 @@ fn a_free_body_at_relative_rest_falls_at_the_closed_form_relative_acceleration()
         kappa_rate * cf - kappa * cant_rate * sf,
     );
     let angular = -(turn * accel + turn_rate * s_rate * s_rate);
+    // The car's velocity coordinates are absolute: its own spatial acceleration. Relative
+    // to the frame, subtract the frame's spatial acceleration (same axes and origin here).
     let qdd = &ws.qdd;
-    let got_angular = Vector3::new(qdd[0], qdd[1], qdd[2]);
-    let got_linear = Vector3::new(qdd[3], qdd[4], qdd[5]);
+    let frame = ws.bodies[0].bias;
+    let got_angular = Vector3::new(qdd[0] - frame[0], qdd[1] - frame[1], qdd[2] - frame[2]);
+    let got_linear = Vector3::new(qdd[3] - frame[3], qdd[4] - frame[4], qdd[5] - frame[5]);
     assert!(
         (got_linear - linear).norm() < 1e-12,
         "{got_linear} vs {linear}"
@@ -325,6 +333,61 @@ fn a_free_body_at_relative_rest_falls_at_the_closed_form_relative_acceleration()
         (got_angular - angular).norm() < 1e-14,
         "{got_angular} vs {angular}"
     );
+    // Absolutely, a torque-free isotropic body keeps its angular velocity.
+    assert!(Vector3::new(qdd[0], qdd[1], qdd[2]).norm() < 1e-15);
+}
+
+#[test]
+fn the_world_motion_stays_continuous_where_the_frame_rotation_rate_steps() {
+    // At the tangent → clothoid joint (s = 10 m) the cant rate steps from 0 to 1/300 rad/m,
+    // so the frame's roll rate steps by ṡ/300; the free car, levitated by nothing, must not
+    // feel it: its world angular velocity and the velocity of a point 0.5 m below its
+    // origin change by no more than their accelerations allow over one step.
+    let mut spec = clothoid_spec(8.0, 4.0, 0.0, [0.0; 6]);
+    spec["magnets"] = json!([]);
+    spec["rails"] = json!([]);
+    spec["gravity"] = json!([0.0, 0.0, 0.0]);
+    let model = Model::from_json(&spec.to_string()).unwrap();
+    let dt = 1e-4;
+    let params = IntegrationParameters {
+        dt,
+        t_end: 1.0,
+        output_dt: dt,
+        ..Default::default()
+    };
+    let out = simulate(&model, &params, None).unwrap();
+    let nb = model.tree.bodies.len();
+    let at = |k: usize, field: &[f64]| -> Vector3<f64> {
+        Vector3::new(
+            field[3 * (k * nb + 1)],
+            field[3 * (k * nb + 1) + 1],
+            field[3 * (k * nb + 1) + 2],
+        )
+    };
+    let mut worst_w: f64 = 0.0;
+    let mut worst_v: f64 = 0.0;
+    for k in 1..out.t.len() {
+        worst_w = worst_w.max(
+            (at(k, &out.body_angular_velocity) - at(k - 1, &out.body_angular_velocity)).norm(),
+        );
+        worst_v = worst_v.max((at(k, &out.body_velocity) - at(k - 1, &out.body_velocity)).norm());
+    }
+    // No force acts: the world motion is uniform, to rounding.
+    eprintln!("free car across the joint: max sample-to-sample change |Δω| {worst_w:e} rad/s, |Δv| {worst_v:e} m/s");
+    assert!(
+        worst_w < 1e-12 && worst_v < 1e-12,
+        "{worst_w:e} rad/s, {worst_v:e} m/s"
+    );
+    // The frame's roll rate did step: 4/300 rad/s.
+    let frame = |k: usize| {
+        Vector3::new(
+            out.body_angular_velocity[3 * k * nb],
+            out.body_angular_velocity[3 * k * nb + 1],
+            out.body_angular_velocity[3 * k * nb + 2],
+        )
+    };
+    let step = (frame(out.t.len() - 1) - frame(0)).norm();
+    assert!(step > 0.9 * 4.0 / 300.0, "frame roll-rate change {step}");
 }
 
 #[test]

@@ -39,6 +39,8 @@ from maglev.model import (
     RevoluteJoint,
     Spring,
     TorsionSpring,
+    TrackFrame,
+    TrackRail,
     box_inertia,
 )
 from maglev.result import Event, Result
@@ -76,6 +78,8 @@ __all__ = [
     "Spring",
     "Stability",
     "TorsionSpring",
+    "TrackFrame",
+    "TrackRail",
     "__version__",
     "box_inertia",
     "equilibrium",

@@ -79,3 +79,37 @@ class Model:
     ) -> dict[str, Any]:
         """Runs over [0, t_end] [s] with the GIL released; returns the raw channel dict
         read by ``maglev.Result.from_raw``."""
+
+class Alignment:
+    """A guideway alignment compiled from the spec's ``"guideway"`` JSON object (see
+    ``maglev.guideway.Alignment``): tangents, clothoids and arcs with their cant along the
+    track coordinate ``s`` [m]; ``κ > 0`` turns left, positive cant raises the left side."""
+
+    @staticmethod
+    def from_json(spec: str) -> Alignment:
+        """Validates the ``"guideway"`` object (``start_position`` [m], ``start_heading``
+        [rad], ``sections``) and builds the alignment.
+
+        Raises InvalidParameterError naming e.g. ``sections[1].length``."""
+
+    @property
+    def length(self) -> float:
+        """Total length [m]; ``s`` runs over [0, length]."""
+
+    @property
+    def section_starts(self) -> list[float]:
+        """Track coordinate [m] of the start of each section (the first is 0)."""
+
+    def evaluate(self, s: npt.NDArray[np.float64]) -> dict[str, npt.NDArray[np.float64]]:
+        """The alignment at each ``s`` [m]: keys ``x``, ``y`` [m], ``heading`` [rad],
+        ``curvature`` [1/m], ``curvature_rate`` [1/m²], ``cant`` [rad], ``cant_rate``
+        [rad/m], each of shape (n,).
+
+        Raises InvalidParameterError for any ``s`` outside [0, length] or NaN (naming the
+        index)."""
+
+    def track_frame(
+        self, s: npt.NDArray[np.float64]
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+        """Track frames at each ``s`` [m]: origins (n, 3) [m] on the centre line and
+        rotations (n, 3, 3) track → world, ``Rz(ψ)·Rx(φ)``."""

@@ -18,6 +18,14 @@ opposite, on marker ``j``'s body (or the ground) at the same point.
 Cheap checks (signs, lengths, finiteness) are made here so the message names the element,
 e.g. ``elements[front_spring].stiffness``; the core validates everything again and reports
 unknown or duplicate names (:class:`maglev.ModelError`).
+
+Curved guideway: set :attr:`ModelBuilder.guideway` to a
+:class:`maglev.guideway.Alignment` and add a :class:`TrackFrame` — a stateless reference
+frame that runs along the alignment at a prescribed speed — and :class:`TrackRail` s, whose
+faces follow the alignment. A body whose :class:`FreeJoint` has ``parent`` = the track
+frame's name has coordinates relative to the moving, canted track frame (x along the
+tangent, y to the left, z up; velocities in body axes relative to it), so a vehicle's
+joint coordinates stay small on any curve. World-fixed :class:`Rail` s still work beside it.
 """
 
 from __future__ import annotations
@@ -32,6 +40,7 @@ import numpy as np
 
 from maglev._maglev import InvalidParameterError, Model, ModelError
 from maglev._validate import finite, non_negative, positive
+from maglev.guideway.alignment import Alignment, _as_alignment
 from maglev.magnet import CurrentDriver, EmPmLaw, LinearLaw, PdController
 
 Vector = tuple[float, float, float]
@@ -345,6 +354,78 @@ class Body:
             "com": [float(c) for c in self.com],
             "inertia": inertia.tolist(),
             "joint": self.joint.spec(),
+        }
+
+
+@dataclass(frozen=True)
+class TrackFrame:
+    """A reference frame that runs along the guideway (:attr:`ModelBuilder.guideway`) at a
+    prescribed motion: its frame IS the track frame at
+    ``s(t) = start + speed·t + acceleration·t²/2``. It has no state, no mass and no inertia
+    (it is not a :class:`Body`; :meth:`spec` writes it as a body of mass 0 on a ``"track"``
+    joint to the ground, and the core needs :attr:`ModelBuilder.guideway` for it).
+
+    Its axes: origin on the alignment's centre line, x along the tangent, y to the left and
+    z up, both turned about x by the cant (positive cant raises the left side). Other bodies
+    use it as their parent: a :class:`FreeJoint` with ``parent`` = this frame's ``name`` has
+    position and attitude relative to the moving track frame, and its ``velocity`` /
+    ``angular_velocity`` are given relative to it (body axes), so a vehicle riding along
+    has small coordinates. In the state vector the core carries that body's velocities as
+    its *absolute* body-axes velocity (so its world motion stays continuous where the
+    frame's rotation rate steps at a section joint); ``docs/track.md`` has the equations. Its world
+    motion is the velocity ``ṡ·t̂`` and the angular velocity ``ṡ·(κ ẑ + φ′ t̂)`` (``t̂`` the
+    unit tangent, ``κ`` the curvature [1/m], ``φ′`` the cant rate [rad/m]). The run ends with an
+    ``end_of_guideway`` event when ``s(t)`` leaves [0, length].
+
+    Attributes
+    ----------
+    name : str
+        Unique name (among bodies); default ``"track"``.
+    start : float
+        Track coordinate at t = 0, ``s0`` [m], finite; default 0.
+    speed : float
+        Speed along the track at t = 0, ``ṡ(0)`` [m/s], finite; default 0.
+    acceleration : float
+        Constant acceleration along the track ``s̈`` [m/s²], finite; default 0.
+    """
+
+    name: str = "track"
+    start: float = 0.0
+    speed: float = 0.0
+    acceleration: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise InvalidParameterError(
+                f"TrackFrame.name = {self.name!r}: must be a non-empty string"
+            )
+        path = f"bodies[{self.name}]"
+        _set(self, "start", finite(f"{path}.start", self.start, "m"))
+        _set(self, "speed", finite(f"{path}.speed", self.speed, "m/s"))
+        _set(self, "acceleration", finite(f"{path}.acceleration", self.acceleration, "m/s²"))
+
+    def position(self, t):
+        """Track coordinate ``s(t) = start + speed·t + acceleration·t²/2`` [m] at time(s)
+        ``t`` [s]."""
+        t = np.asarray(t, dtype=float)
+        s = self.start + self.speed * t + 0.5 * self.acceleration * t * t
+        return float(s) if s.ndim == 0 else s
+
+    def spec(self) -> dict:
+        """The frame as the core's ``BodySpec`` dict: mass 0, zero inertia and the joint
+        ``{"type": "track", "parent": None, "s0", "speed", "acceleration"}``."""
+        return {
+            "name": self.name,
+            "mass": 0.0,
+            "com": [0.0, 0.0, 0.0],
+            "inertia": [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]],
+            "joint": {
+                "type": "track",
+                "parent": None,
+                "s0": self.start,
+                "speed": self.speed,
+                "acceleration": self.acceleration,
+            },
         }
 
 
@@ -767,6 +848,69 @@ class Rail:
         return out
 
 
+@dataclass(frozen=True)
+class TrackRail:
+    """A rail face that follows the guideway (:attr:`ModelBuilder.guideway`), placed in the
+    track cross-section: at the alignment's ``s`` the face point is
+    ``P(s) = c(s) + (lateral + Y(s))·y_t + (height + Z(s))·z_t`` and its gap normal
+    ``n = −sin(roll)·y_t + cos(roll)·z_t`` (``c`` the centre line, ``y_t``/``z_t`` the
+    canted track frame's left and up axes). A magnet's or stop's point ``r`` reads the rail
+    at the ``s`` of the track's normal plane through it, ``(r − c(s))·t(s) = 0``; the gap is
+    ``n·(P − r)`` (positive when the pole is clear of the face). A point that leaves the
+    alignment (or a profile) ends the run with an ``end_of_guideway`` event.
+
+    Attributes
+    ----------
+    name : str
+        Unique name (among rails).
+    lateral : float
+        Offset ``d`` of the face from the centre line along the track's y axis [m],
+        positive to the left; default 0.
+    height : float
+        Height ``h`` of the face along the track's (canted) z axis [m], positive up;
+        default 0.
+    roll : float
+        Angle ``θ`` of the face normal about the tangent [rad], finite; default 0: normal
+        +z_t, a rail above the magnet (the conveyor hangs under its rails); ``±π/2`` is a
+        lateral guidance face (normal ``∓y_t``).
+    vertical_profile : profile or None
+        Displacement ``Z(s)`` of the face along ``z_t`` over the alignment's ``s`` [m]
+        (positive opens the gap of a ``roll = 0`` rail) — anything with arrays ``s`` [m] and
+        ``z`` [m], e.g. :class:`maglev.guideway.Profile`; resampled like :class:`Rail`'s.
+        Default None (none).
+    lateral_profile : profile or None
+        Displacement ``Y(s)`` of the face along ``y_t`` (positive to the left) over ``s``
+        [m], with arrays ``s`` and ``z`` (``z`` holds ``Y``) as for ``vertical_profile``.
+        Default None (none).
+    """
+
+    name: str
+    lateral: float = 0.0
+    height: float = 0.0
+    roll: float = 0.0
+    vertical_profile: Any = None
+    lateral_profile: Any = None
+
+    def __post_init__(self) -> None:
+        path = f"rails[{self.name}]"
+        _set(self, "lateral", finite(f"{path}.lateral", self.lateral, "m"))
+        _set(self, "height", finite(f"{path}.height", self.height, "m"))
+        _set(self, "roll", finite(f"{path}.roll", self.roll, "rad"))
+
+    def spec(self) -> dict:
+        """The rail as the core's ``RailSpec`` dict with the ``"track"`` key (``origin``,
+        ``orientation`` and ``body`` left at their defaults)."""
+        out: dict[str, Any] = {
+            "name": self.name,
+            "track": {"lateral": self.lateral, "height": self.height, "roll": self.roll},
+        }
+        for attr in ("vertical_profile", "lateral_profile"):
+            profile = getattr(self, attr)
+            if profile is not None:
+                out[attr] = _uniform_profile_spec(f"rails[{self.name}].{attr}", profile)
+        return out
+
+
 def _uniform_profile_spec(name: str, profile: Any) -> dict:
     """A profile as the core's uniform-grid spec ``{s0, spacing, values}``."""
     try:
@@ -910,23 +1054,36 @@ class ModelBuilder:
     ----------
     gravity : 3 floats
         Gravity in the world frame [m/s²]; default (0, 0, −9.80665).
+    guideway : maglev.guideway.Alignment or None
+        The curved guideway that :class:`TrackFrame` s and :class:`TrackRail` s follow
+        (written as the spec's ``"guideway"`` key); default None (no alignment: straight,
+        world-fixed :class:`Rail` s only).
+    bodies : list of Body and TrackFrame
+        In the order added.
+    rails : list of Rail and TrackRail
+        In the order added.
     """
 
     gravity: Vector = (0.0, 0.0, -9.80665)
-    bodies: list[Body] = field(default_factory=list)
-    rails: list[Rail] = field(default_factory=list)
+    bodies: list[Body | TrackFrame] = field(default_factory=list)
+    rails: list[Rail | TrackRail] = field(default_factory=list)
     magnets: list[Magnet] = field(default_factory=list)
     stops: list[GapStop] = field(default_factory=list)
     markers: list[Marker] = field(default_factory=list)
     elements: list[Element] = field(default_factory=list)
+    guideway: Alignment | None = None
 
-    def add(self, *elements: Body | Rail | Magnet | GapStop | Marker | Element) -> ModelBuilder:
-        """Adds elements (of any kind); returns the builder for chaining."""
+    def add(
+        self,
+        *elements: Body | TrackFrame | Rail | TrackRail | Magnet | GapStop | Marker | Element,
+    ) -> ModelBuilder:
+        """Adds elements (of any kind); returns the builder for chaining. Set the
+        alignment through :attr:`guideway`."""
         for e in elements:
             match e:
-                case Body():
+                case Body() | TrackFrame():
                     self.bodies.append(e)
-                case Rail():
+                case Rail() | TrackRail():
                     self.rails.append(e)
                 case Magnet():
                     self.magnets.append(e)
@@ -948,8 +1105,9 @@ class ModelBuilder:
         return self
 
     def spec(self) -> dict:
-        """The model as the plain dict the core reads (``ModelSpec``)."""
-        return {
+        """The model as the plain dict the core reads (``ModelSpec``); the ``"guideway"``
+        key only when :attr:`guideway` is set."""
+        out = {
             "gravity": [float(g) for g in self.gravity],
             "bodies": [b.spec() for b in self.bodies],
             "rails": [r.spec() for r in self.rails],
@@ -958,6 +1116,10 @@ class ModelBuilder:
             "markers": [m.spec() for m in self.markers],
             "elements": [e.spec() for e in self.elements],
         }
+        guideway = _as_alignment(self.guideway)
+        if guideway is not None:
+            out["guideway"] = guideway.spec()
+        return out
 
     def to_json(self) -> str:
         """The spec as JSON (what :meth:`build` sends to the core)."""
@@ -970,8 +1132,18 @@ class ModelBuilder:
         ------
         maglev.InvalidParameterError, maglev.ModelError
             Naming the offending element and the allowed range (e.g. a marker on an unknown
-            body, an element naming an unknown marker, a duplicate name).
+            body, an element naming an unknown marker, a duplicate name, a
+            :class:`TrackFrame` or :class:`TrackRail` without a :attr:`guideway`).
         """
+        if self.guideway is None:
+            for kind, items in (("bodies", self.bodies), ("rails", self.rails)):
+                for e in items:
+                    if isinstance(e, TrackFrame | TrackRail):
+                        raise ModelError(
+                            f"{kind}[{e.name}]: a {type(e).__name__} follows the guideway, "
+                            "but ModelBuilder.guideway is None (set it to a "
+                            "maglev.guideway.Alignment)"
+                        )
         return Model.from_json(self.to_json())
 
 
@@ -998,5 +1170,7 @@ __all__ = [
     "RevoluteJoint",
     "Spring",
     "TorsionSpring",
+    "TrackFrame",
+    "TrackRail",
     "box_inertia",
 ]

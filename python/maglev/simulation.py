@@ -79,10 +79,22 @@ def simulate(
     info.update(t_end=t_end, dt=dt, output_dt=output_dt, method=method)
     if method == "dopri5":
         info.update(rtol=rtol, atol=atol)
+    body_names = list(model.body_names)
+    # The main body (the Result's first) is the first real body: track frames go last.
+    frames = [j["body"] for j in model.joint_layout if j["type"] == "track"]
+    if frames:
+        order = [k for k, b in enumerate(body_names) if b not in frames] + [
+            body_names.index(f) for f in frames
+        ]
+        raw = {
+            key: np.asarray(value)[:, order] if key.startswith("body_") else value
+            for key, value in raw.items()
+        }
+        body_names = [body_names[k] for k in order]
     return Result.from_raw(
         raw,
         model.magnet_names,
-        model.body_names,
+        body_names,
         info,
         stop_names=model.stop_names,
         element_names=model.element_names,

@@ -488,6 +488,21 @@ impl Alignment {
         Some(self.starts.partition_point(|&start| start <= s) - 1)
     }
 
+    /// The alignment at `s` [m] by the formulas of section `index` (the caller keeps `s`
+    /// on or within rounding of that section: nothing is checked).
+    #[inline]
+    pub fn evaluate_in(&self, index: usize, s: f64) -> AlignmentPoint {
+        let segment = &self.segments[index];
+        segment.evaluate(s - segment.s_start)
+    }
+
+    /// Track coordinates `[start, end]` [m] of section `index`.
+    #[inline]
+    pub fn section_bounds(&self, index: usize) -> (f64, f64) {
+        let start = self.starts[index];
+        (start, start + self.sections[index].length())
+    }
+
     /// The alignment at track coordinate `s` [m], or `None` outside `[0, length]`
     /// (no extrapolation: the caller reports leaving the guideway).
     #[inline]

@@ -43,9 +43,77 @@ use super::profile::Profile;
 /// error is then below 1e-13 m in the gap for any rail slope below 1e-2).
 pub const PROJECTION_TOLERANCE: f64 = 1e-11;
 
+/// How far past its ends [m] a section's formulas are used for a point at a joint
+/// (rounding of the breakpoint time).
+pub const JOINT_TOLERANCE: f64 = 1e-9;
+
 /// Most Newton iterations of one projection (two suffice on railway curves from a start
 /// within a few metres; more means the point is far from the alignment).
 pub const MAX_PROJECTION_ITERATIONS: usize = 12;
+
+/// Largest heading or cant change [rad] over which a cross-section is advanced from the
+/// previous one by short series instead of a fresh evaluation (the series below are then
+/// exact to rounding).
+pub const MAX_SERIES_TURN: f64 = 0.25;
+
+/// `(sin x, cos x)` by their Taylor series, exact to rounding for `|x| ≤`
+/// [`MAX_SERIES_TURN`] (next terms below 3e-18).
+#[inline]
+fn small_sin_cos(x: f64) -> (f64, f64) {
+    if x == 0.0 {
+        return (0.0, 1.0);
+    }
+    let x2 = x * x;
+    // Below 0.05 rad four (five) terms are exact to rounding: the next is below 5e-18.
+    let (sin_terms, cos_terms) = if x.abs() <= 0.05 {
+        (&SIN_SERIES[..4], &COS_SERIES[..5])
+    } else {
+        (&SIN_SERIES[..], &COS_SERIES[..])
+    };
+    let horner = |terms: &[f64]| terms.iter().rev().fold(0.0, |acc, &c| c + x2 * acc);
+    (x * horner(sin_terms), horner(cos_terms))
+}
+
+/// Coefficients `(−1)^k / (2k + 1)!` of `sin(x)/x` in powers of `x²`.
+const SIN_SERIES: [f64; 6] = [
+    1.0,
+    -1.0 / 6.0,
+    1.0 / 120.0,
+    -1.0 / 5040.0,
+    1.0 / 362_880.0,
+    -1.0 / 39_916_800.0,
+];
+
+/// Coefficients `(−1)^k / (2k)!` of `cos(x)` in powers of `x²`.
+const COS_SERIES: [f64; 7] = [
+    1.0,
+    -1.0 / 2.0,
+    1.0 / 24.0,
+    -1.0 / 720.0,
+    1.0 / 40_320.0,
+    -1.0 / 3_628_800.0,
+    1.0 / 479_001_600.0,
+];
+
+/// Coefficients `(−1)^k / (2k + 1)` of `atan(x)/x` in powers of `x²`.
+const ATAN_SERIES: [f64; 8] = [
+    1.0,
+    -1.0 / 3.0,
+    1.0 / 5.0,
+    -1.0 / 7.0,
+    1.0 / 9.0,
+    -1.0 / 11.0,
+    1.0 / 13.0,
+    -1.0 / 15.0,
+];
+
+/// Nodes and weights of the 4-point Gauss–Legendre rule on [0, 1].
+const GL4: [(f64, f64); 4] = [
+    (0.069_431_844_202_973_71, 0.173_927_422_568_726_93),
+    (0.330_009_478_207_571_87, 0.326_072_577_431_273_07),
+    (0.669_990_521_792_428_1, 0.326_072_577_431_273_07),
+    (0.930_568_155_797_026_3, 0.173_927_422_568_726_93),
+];
 
 /// The track's cross-section at one track coordinate.
 #[derive(Debug, Clone, Copy)]
@@ -66,14 +134,21 @@ pub struct CrossSection {
     pub up: Vector3<f64>,
     /// Curvature `κ` [1/m].
     pub curvature: f64,
+    /// Curvature rate `κ' = dκ/ds` [1/m²].
+    pub curvature_rate: f64,
+    /// `(sin φ, cos φ)` of the cant `φ`.
+    pub cant_sin_cos: (f64, f64),
     /// Cant rate `φ' = dφ/ds` [rad/m].
     pub cant_rate: f64,
+    /// Track coordinates `[start, end]` [m] of the section holding `s`.
+    section: (f64, f64),
 }
 
 impl CrossSection {
-    /// The cross-section of an evaluated alignment point at `s` [m].
+    /// The cross-section of an evaluated alignment point at `s` [m] in the section spanning
+    /// `section` [m].
     #[inline]
-    pub fn of_point(point: &AlignmentPoint, s: f64, on_alignment: bool) -> Self {
+    fn of_point(point: &AlignmentPoint, s: f64, on_alignment: bool, section: (f64, f64)) -> Self {
         let (sin_heading, cos_heading) = point.heading.sin_cos();
         let (sin_cant, cos_cant) = point.cant.sin_cos();
         let level_left = Vector3::new(-sin_heading, cos_heading, 0.0);
@@ -87,7 +162,10 @@ impl CrossSection {
             left: level_left * cos_cant + vertical * sin_cant,
             up: vertical * cos_cant - level_left * sin_cant,
             curvature: point.curvature,
+            curvature_rate: point.curvature_rate,
+            cant_sin_cos: (sin_cant, cos_cant),
             cant_rate: point.cant_rate,
+            section,
         }
     }
 
@@ -104,20 +182,118 @@ impl CrossSection {
         } else {
             0.0
         };
+        let index = alignment
+            .section_index(clamped)
+            .expect("a clamped track coordinate lies on the alignment");
         let point = alignment
             .evaluate(clamped)
             .expect("a clamped track coordinate lies on the alignment");
-        Self::of_point(&point, clamped, on_alignment)
+        Self::of_point(
+            &point,
+            clamped,
+            on_alignment,
+            alignment.section_bounds(index),
+        )
     }
 
-    /// The Newton step [m] towards the cross-section of world point `r` [m].
+    /// The cross-section at `s` [m] as [`CrossSection::at`], but where `s` lies on (or
+    /// within [`JOINT_TOLERANCE`] of) the section holding `hint` [m], by that section's
+    /// formulas: at a section joint the side is that of `hint`. An integrator passes the
+    /// position at the middle of its step, so that a step ending on a joint sees the
+    /// one-sided limit of the section it crossed (the joints are breakpoints).
+    #[inline]
+    pub fn at_beside(alignment: &Alignment, s: f64, hint: f64) -> Self {
+        let on_alignment = alignment.contains(s);
+        let clamped = s.clamp(0.0, alignment.length());
+        let Some(index) = alignment.section_index(hint.clamp(0.0, alignment.length())) else {
+            return Self::at(alignment, s);
+        };
+        let bounds = alignment.section_bounds(index);
+        if !(clamped >= bounds.0 - JOINT_TOLERANCE && clamped <= bounds.1 + JOINT_TOLERANCE) {
+            return Self::at(alignment, s);
+        }
+        let point = alignment.evaluate_in(index, clamped);
+        Self::of_point(&point, clamped, on_alignment, bounds)
+    }
+
+    /// The cross-section at `target` [m]: advanced from this one by series when `target`
+    /// lies in the same section and the heading and cant turn by at most
+    /// [`MAX_SERIES_TURN`] on the way (no trigonometric call), else evaluated afresh.
+    #[inline]
+    pub fn advance(&self, alignment: &Alignment, target: f64) -> Self {
+        let u = target - self.s;
+        let (kappa, kappa_rate) = (self.curvature, self.curvature_rate);
+        let turn = u.abs() * (kappa.abs() + 0.5 * kappa_rate.abs() * u.abs());
+        let twist = self.cant_rate * u;
+        let inside = target >= self.section.0 && target <= self.section.1;
+        if !(inside && turn <= MAX_SERIES_TURN && twist.abs() <= MAX_SERIES_TURN) {
+            return Self::at(alignment, target);
+        }
+        // Displacement in the frame of the current tangent: ∫₀ᵘ (cos θ, sin θ) dv with
+        // θ(v) = κ v + κ' v²/2 (|θ| ≤ turn): the chord of the arc in closed form, or 4-point
+        // Gauss–Legendre on the clothoid (error below 1e-15 m for turn ≤ 0.25).
+        let heading_change = u * (kappa + 0.5 * kappa_rate * u);
+        let (along, across) = if kappa_rate == 0.0 {
+            let half = 0.5 * heading_change;
+            let (sin_half, cos_half) = small_sin_cos(half);
+            let chord = if half == 0.0 { u } else { u * sin_half / half };
+            (chord * cos_half, chord * sin_half)
+        } else {
+            let (mut a, mut c) = (0.0, 0.0);
+            for (node, weight) in GL4 {
+                let v = node * u;
+                let (sin_theta, cos_theta) = small_sin_cos(v * (kappa + 0.5 * kappa_rate * v));
+                a += weight * cos_theta;
+                c += weight * sin_theta;
+            }
+            (a * u, c * u)
+        };
+        let (sin_turn, cos_turn) = small_sin_cos(heading_change);
+        let along_dir = self.along * cos_turn + self.level_left * sin_turn;
+        let level_left = self.level_left * cos_turn - self.along * sin_turn;
+        let (sin_twist, cos_twist) = small_sin_cos(twist);
+        let (sin_cant, cos_cant) = self.cant_sin_cos;
+        let (sin_cant, cos_cant) = (
+            sin_cant * cos_twist + cos_cant * sin_twist,
+            cos_cant * cos_twist - sin_cant * sin_twist,
+        );
+        let vertical = Vector3::z();
+        Self {
+            s: target,
+            on_alignment: true,
+            origin: self.origin + self.along * along + self.level_left * across,
+            along: along_dir,
+            level_left,
+            left: level_left * cos_cant + vertical * sin_cant,
+            up: vertical * cos_cant - level_left * sin_cant,
+            curvature: kappa + kappa_rate * u,
+            curvature_rate: kappa_rate,
+            cant_sin_cos: (sin_cant, cos_cant),
+            cant_rate: self.cant_rate,
+            section: self.section,
+        }
+    }
+
+    /// The Newton step [m] towards the cross-section of world point `r` [m]:
+    /// `atan2(κ f, 1 − κ d) / κ` (by its series for a small angle).
     #[inline]
     fn step_towards(&self, r: &Vector3<f64>) -> f64 {
         let offset = r - self.origin;
         let f = offset.dot(&self.along);
         let denominator = 1.0 - self.curvature * offset.dot(&self.level_left);
         if self.curvature == 0.0 {
-            f
+            return f;
+        }
+        let chord_step = f / denominator;
+        let x = self.curvature * chord_step;
+        if x.abs() <= 0.1 && denominator > 0.0 {
+            // atan(x)/x = Σ (−x²)^k / (2k + 1), to k = 7 (next term below 1e-17).
+            let x2 = x * x;
+            let series = ATAN_SERIES
+                .iter()
+                .rev()
+                .fold(0.0, |acc, &coefficient| coefficient + x2 * acc);
+            chord_step * series
         } else {
             (self.curvature * f).atan2(denominator) / self.curvature
         }
@@ -138,12 +314,16 @@ impl CrossSection {
             if !target.is_finite() {
                 return None;
             }
-            let next = Self::at(alignment, target);
-            if !next.on_alignment && next.s == section.s {
-                // Pinned at an end: the point lies beyond it.
-                return Some(next);
+            if !alignment.contains(target) {
+                let end = Self::at(alignment, target);
+                if end.s == section.s {
+                    // Pinned at an end: the point lies beyond it.
+                    return Some(end);
+                }
+                section = end;
+                continue;
             }
-            section = next;
+            section = section.advance(alignment, target);
         }
         None
     }

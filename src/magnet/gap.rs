@@ -50,6 +50,9 @@ struct TrackFrame {
     velocity: Vector6<f64>,
 }
 
+/// Lives on the stack for one evaluation: the size difference costs nothing (boxing would
+/// allocate in the time loop).
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy)]
 enum Kind {
     Flat(FlatFrame),

@@ -83,6 +83,7 @@ pub(super) fn build(spec: &ModelSpec) -> Result<Model> {
             tree_is_identity: false,
             tree_rotation_is_identity: false,
             pure_translation: false,
+            absolute_velocity: false,
             leaf_u: Default::default(),
             leaf_articulated: Default::default(),
             leaf_d_inverse: Default::default(),
@@ -270,6 +271,9 @@ pub(super) fn build(spec: &ModelSpec) -> Result<Model> {
         nx: x0.len(),
         names,
     };
+    // The spec gives velocities relative to the parent; bodies under a track frame carry
+    // absolute ones.
+    tree.absolute_velocities_inplace(0.0, &q0, &mut v0);
     let mut initial_state = q0;
     initial_state.extend(v0);
     initial_state.extend(x0);

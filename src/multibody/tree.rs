@@ -49,6 +49,11 @@ pub struct Body {
     /// `true` if the body never rotates relative to its parent (prismatic or fixed joint,
     /// `tree` without rotation): its transforms skip the rotation products.
     pub pure_translation: bool,
+    /// `true` for a free joint whose parent is a track frame: its velocity coordinates are
+    /// the body's *absolute* spatial velocity in body axes (not the velocity relative to
+    /// the frame), so the motion stays continuous where the frame's rotation rate steps
+    /// (section joints); its positions stay relative to the frame.
+    pub absolute_velocity: bool,
 }
 
 impl Body {
@@ -167,6 +172,7 @@ impl Tree {
         let (mut nq, mut nv) = (0, 0);
         let n = bodies.len();
         let mut has_child = vec![false; n];
+        let parents: Vec<Joint> = bodies.iter().map(|b| b.joint).collect();
         for b in &bodies {
             if let Some(p) = b.parent {
                 has_child[p] = true;
@@ -178,6 +184,9 @@ impl Tree {
             nq += b.joint.nq();
             nv += b.joint.nv();
             b.is_leaf = !has_child[k];
+            b.absolute_velocity = matches!(b.joint, Joint::Free)
+                && b.parent
+                    .is_some_and(|p| matches!(parents[p], Joint::Track(_)));
             b.tree_is_identity = b.tree == Transform::identity();
             b.tree_rotation_is_identity = b.tree.rot == Matrix3::identity();
             b.pure_translation = b.tree_rotation_is_identity
@@ -215,19 +224,18 @@ impl Tree {
     /// spatial acceleration is `[ω̇; a_O − ω × v_O]` with
     /// `ω̇ = s̈ (φ', κ sin φ, κ cos φ) + ṡ² (0, κ' sin φ + κ φ' cos φ, κ' cos φ − κ φ' sin φ)`
     /// and `a_O − ω × v_O = (s̈, 0, 0)` (the centripetal `ṡ² κ n_h` is exactly `ω × v_O`).
+    /// At a section joint the side is that of `mode_time` [s] (the middle of the step).
     pub fn track_frame_motion(
         alignment: &Alignment,
         motion: &TrackMotion,
         t: f64,
+        mode_time: f64,
     ) -> (Transform, Vector6<f64>, Vector6<f64>, CrossSection) {
         let (s, s_rate) = motion.station(t);
-        let section = CrossSection::at(alignment, s);
-        let point = alignment
-            .evaluate(section.s)
-            .expect("a clamped track coordinate lies on the alignment");
-        let (sin_cant, cos_cant) = point.cant.sin_cos();
+        let section = CrossSection::at_beside(alignment, s, motion.station(mode_time).0);
+        let (sin_cant, cos_cant) = section.cant_sin_cos;
         let (kappa, kappa_rate, cant_rate) =
-            (point.curvature, point.curvature_rate, point.cant_rate);
+            (section.curvature, section.curvature_rate, section.cant_rate);
         let turn = Vector3::new(cant_rate, kappa * sin_cant, kappa * cos_cant);
         let turn_rate = Vector3::new(
             0.0,
@@ -259,14 +267,67 @@ impl Tree {
         vec![BodyScratch::default(); self.bodies.len()]
     }
 
-    /// Forward kinematics at time `t` [s] (track frames move with it): poses, velocities
-    /// and bias accelerations of all bodies, and the gravity force on each body written
-    /// into its `external_force` (the starting point for force elements to add to).
-    pub fn kinematics_inplace(&self, t: f64, q: &[f64], v: &[f64], scratch: &mut [BodyScratch]) {
+    /// The velocity of body `k`'s joint relative to its parent, body axes: its velocity
+    /// coordinates `v`, or for an absolute-velocity body `v − X v_parent` (after
+    /// [`Tree::kinematics_inplace`]).
+    #[inline]
+    pub fn relative_joint_velocity(
+        &self,
+        k: usize,
+        v: &[f64],
+        scratch: &[BodyScratch],
+    ) -> Vector6<f64> {
+        let body = &self.bodies[k];
+        let own = Vector6::from_column_slice(v);
+        match (body.absolute_velocity, body.parent) {
+            (true, Some(p)) => own - scratch[k].x_up.apply_motion(&scratch[p].velocity),
+            _ => own,
+        }
+    }
+
+    /// Converts the velocity coordinates `v` of absolute-velocity bodies from velocities
+    /// relative to their track frame (as a spec gives them) to absolute ones, at time `t`
+    /// [s] and coordinates `q`.
+    pub fn absolute_velocities_inplace(&self, t: f64, q: &[f64], v: &mut [f64]) {
+        let mut scratch = self.scratch();
+        for (k, body) in self.bodies.iter().enumerate() {
+            let (Some(p), true) = (body.parent, body.absolute_velocity) else {
+                continue;
+            };
+            let (Joint::Track(motion), Some(alignment)) = (&self.bodies[p].joint, &self.guideway)
+            else {
+                continue;
+            };
+            let (_, frame_velocity, _, _) = Self::track_frame_motion(alignment, motion, t, t);
+            let qj = &q[body.q_offset..body.q_offset + 7];
+            let joint_transform = body.joint.transform(qj);
+            let x_up = if body.tree_is_identity {
+                joint_transform
+            } else {
+                joint_transform.compose(&body.tree)
+            };
+            scratch[k].x_up = x_up;
+            let vj = &mut v[body.v_offset..body.v_offset + 6];
+            let absolute = Vector6::from_column_slice(vj) + x_up.apply_motion(&frame_velocity);
+            vj.copy_from_slice(absolute.as_slice());
+        }
+    }
+
+    /// Forward kinematics at time `t` [s] (track frames move with it; `mode_time` [s]
+    /// picks the side of a section joint): poses, velocities and bias accelerations of all
+    /// bodies, and the gravity force on each body written into its `external_force` (the
+    /// starting point for force elements to add to).
+    pub fn kinematics_inplace(
+        &self,
+        (t, mode_time): (f64, f64),
+        q: &[f64],
+        v: &[f64],
+        scratch: &mut [BodyScratch],
+    ) {
         for (k, body) in self.bodies.iter().enumerate() {
             if let (Joint::Track(motion), Some(alignment)) = (&body.joint, &self.guideway) {
                 let (x_world, velocity, acceleration, section) =
-                    Self::track_frame_motion(alignment, motion, t);
+                    Self::track_frame_motion(alignment, motion, t, mode_time);
                 let s = &mut scratch[k];
                 s.x_up = x_world;
                 s.x_world = x_world;
@@ -311,8 +372,20 @@ impl Tree {
                             x_up.apply_motion(&parent.velocity),
                         )
                     };
-                    let vel = carried + joint_velocity;
-                    (x_world, vel, cross_motion(&vel, &joint_velocity), track)
+                    if body.absolute_velocity {
+                        // The coordinates are the absolute velocity; the joint's own is
+                        // what the frame does not carry.
+                        let relative = joint_velocity - carried;
+                        (
+                            x_world,
+                            joint_velocity,
+                            cross_motion(&joint_velocity, &relative),
+                            track,
+                        )
+                    } else {
+                        let vel = carried + joint_velocity;
+                        (x_world, vel, cross_motion(&vel, &joint_velocity), track)
+                    }
                 }
                 None => (x_up, joint_velocity, Vector6::zeros(), None),
             };
@@ -430,8 +503,14 @@ impl Tree {
                             None => Vector6::from_element(f64::NAN),
                         }
                     };
-                    out.copy_from_slice(acc.as_slice());
-                    base.unwrap_or_default() + acc
+                    let total = base.unwrap_or_default() + acc;
+                    // Absolute velocity coordinates change at the body's own acceleration.
+                    out.copy_from_slice(if body.absolute_velocity {
+                        total.as_slice()
+                    } else {
+                        acc.as_slice()
+                    });
+                    total
                 }
                 Joint::Fixed => base.unwrap_or_default(),
                 Joint::Track(_) => s.bias,

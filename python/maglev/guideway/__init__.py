@@ -1,8 +1,19 @@
-"""Guideway models: rail irregularity profiles, their PSD forms, synthesis and versine bounds.
+"""Guideway models: the curved alignment (tangents, clothoids, arcs, cant) and rail
+irregularity profiles, their PSD forms, synthesis and versine bounds.
 
-See :mod:`maglev.guideway.irregularity` and ``docs/guideway.md``.
+See :mod:`maglev.guideway.alignment`, :mod:`maglev.guideway.irregularity` and
+``docs/guideway.md``.
 """
 
+from maglev.guideway.alignment import (
+    Alignment,
+    Arc,
+    Clothoid,
+    Section,
+    Tangent,
+    balancing_cant,
+    curve,
+)
 from maglev.guideway.irregularity import (
     DEFAULT_A,
     DEFAULT_BAND,
@@ -31,15 +42,22 @@ __all__ = [
     "DEFAULT_CHORD",
     "DEFAULT_SPACING",
     "DEFAULT_VERSINE_BOUND",
+    "Alignment",
+    "Arc",
+    "Clothoid",
     "CornerPsd",
     "CyclesPsd",
     "GermanPsd",
     "PowerLawPsd",
     "Profile",
     "RailPsd",
+    "Section",
     "TabulatedPsd",
+    "Tangent",
     "VersineLimit",
+    "balancing_cant",
     "band_variance",
+    "curve",
     "limit_versine",
     "synthesise",
     "versine",

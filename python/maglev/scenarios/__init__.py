@@ -1,6 +1,6 @@
 """Ready-made studies from the seed papers."""
 
-from maglev.scenarios.conveyor import ConveyorDesign, conveyor_liftoff, liftoff_model
+from maglev.scenarios.conveyor import ConveyorDesign, TrackRun, conveyor_liftoff, liftoff_model
 from maglev.scenarios.running import (
     RunningStudy,
     conveyor_running,
@@ -23,6 +23,7 @@ __all__ = [
     "running_stiffness_study",
     "sensor_accelerations",
     "StiffnessSweep",
+    "TrackRun",
     "conveyor_liftoff",
     "liftoff_model",
     "secondary_stiffness_sweep",

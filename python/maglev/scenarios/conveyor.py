@@ -22,8 +22,21 @@ from scipy.optimize import brentq
 from maglev._maglev import InvalidParameterError, Model
 from maglev._validate import count, non_negative, positive
 from maglev.control import PdGains, Reference, liftoff_reference, pd_gains_lqr
+from maglev.guideway.alignment import Alignment
 from maglev.magnet import CurrentDriver, EmPmLaw, LinearLaw, PdController
-from maglev.model import Body, FreeJoint, GapStop, Magnet, ModelBuilder, Rail, box_inertia
+from maglev.model import (
+    Body,
+    Bushing,
+    FreeJoint,
+    GapStop,
+    Magnet,
+    Marker,
+    ModelBuilder,
+    Rail,
+    TrackFrame,
+    TrackRail,
+    box_inertia,
+)
 from maglev.result import Result
 from maglev.scenarios.secondary import add_suspended_conveyor
 from maglev.simulation import simulate
@@ -44,6 +57,63 @@ RAIL_Y = 0.4
 
 BODY_SIZE = (1.2, 1.0, 0.3)
 """Box whose uniform-density inertia stands for the conveyor [m]."""
+
+
+@dataclass(frozen=True)
+class TrackRun:
+    """The conveyor riding a track frame along a (curved) guideway.
+
+    The car body's free joint is relative to a :class:`maglev.TrackFrame` that runs along
+    ``alignment`` from ``start`` at ``speed``; the rails follow the alignment. The lift
+    magnets carry no lateral or longitudinal force, so the car is held to the frame by an
+    idealised guidance: a bushing between the car's centre and the frame's origin with
+    stiffness ``guidance_stiffness`` [N/m] along x and y (and ``guidance_stiffness · 0.5²``
+    [N·m/rad] in yaw, as guides at ±0.5 m would give) and damping ratio
+    ``guidance_damping_ratio`` on the car mass — standing for guide wheels or guidance
+    magnets and the propulsion's speed control. On a curve it carries the centripetal
+    force that the cant does not balance.
+
+    Attributes
+    ----------
+    alignment : maglev.guideway.Alignment
+        The guideway.
+    start : float
+        Track coordinate of the car centre at t = 0 [m].
+    speed : float
+        Running speed [m/s].
+    guidance_stiffness : float, default 5e4
+        Lateral and longitudinal guidance stiffness [N/m] (≥ 0; about 2 Hz for the 280 kg
+        conveyor).
+    guidance_damping_ratio : float, default 0.5
+        Damping ratio of the guidance on the car mass (≥ 0).
+    """
+
+    alignment: Alignment
+    start: float
+    speed: float
+    guidance_stiffness: float = 5.0e4
+    guidance_damping_ratio: float = 0.5
+
+    def __post_init__(self) -> None:
+        non_negative("guidance_stiffness", self.guidance_stiffness, "N/m")
+        non_negative("guidance_damping_ratio", self.guidance_damping_ratio, "")
+
+    def add_guidance(self, b: ModelBuilder, mass: float) -> None:
+        """Adds the guidance bushing between ``conveyor`` and ``track`` to ``b``."""
+        k = self.guidance_stiffness
+        c = 2.0 * self.guidance_damping_ratio * math.sqrt(k * mass)
+        arm2 = 0.5**2
+        b.add(
+            Marker("conveyor_guide", body="conveyor"),
+            Marker("track_guide", body="track"),
+            Bushing(
+                "guidance",
+                "conveyor_guide",
+                "track_guide",
+                stiffness=(k, k, 0.0, 0.0, 0.0, k * arm2),
+                damping=(c, c, 0.0, 0.0, 0.0, c * arm2),
+            ),
+        )
 
 
 @dataclass(frozen=True)
@@ -213,17 +283,17 @@ class ConveyorDesign:
 
     def levitated_state(self, model: Model) -> np.ndarray:
         """The levitated equilibrium of ``model`` (built from this design) in closed form:
-        every gap at nominal, at rest, currents at the equilibrium current; with a secondary
-        suspension every guide at its spring deflection (the springs carry the car body, the
-        magnets carry their own weight and the springs', so the current is the rigid one)."""
+        every gap at nominal, at rest (relative to the track frame, if any), currents at the
+        equilibrium current; with a secondary suspension every guide at its spring
+        deflection (the springs carry the car body, the magnets carry their own weight and
+        the springs', so the current is the rigid one)."""
         y = np.array(model.initial_state(), dtype=float)
         index = {n: k for k, n in enumerate(model.state_names)}
         y[[index[f"conveyor.{c}"] for c in ("x", "y", "qx", "qy", "qz")]] = 0.0
         y[index["conveyor.qw"]] = 1.0
         y[index["conveyor.z"]] = -self.gap_nominal
-        nq = sum(j["nq"] for j in model.joint_layout)
-        nv = sum(j["nv"] for j in model.joint_layout)
-        y[nq : nq + nv] = 0.0
+        # The velocities stay those of the spec: at rest, or at rest relative to a track
+        # frame (whose motion the core has folded into the car's absolute velocities).
         for name, k in index.items():
             if name.endswith("_magnet.s"):
                 y[k] = self.car_mass / 4.0 * GRAVITY / self.secondary_stiffness
@@ -237,18 +307,31 @@ class ConveyorDesign:
         on_time: float,
         off_time: float | None,
         rail_profiles: dict | None = None,
+        track: TrackRun | None = None,
     ) -> ModelBuilder:
         """The conveyor as a :class:`ModelBuilder`, resting on its landing stops at t = 0.
 
         The controllers are those of the rigid conveyor (gains by LQR on the rigid per-corner
-        model), also with a secondary suspension, as in seed 002."""
+        model), also with a secondary suspension, as in seed 002. With ``track`` the rails
+        follow its alignment (at lateral ±0.4 m, the profiles over the alignment's s) and
+        the car rides a track frame (see :class:`TrackRun`)."""
         gains = self.gains
         b = ModelBuilder(gravity=(0.0, 0.0, -GRAVITY))
         profiles = rail_profiles or {}
-        b.add(
-            Rail("left", origin=(0.0, RAIL_Y, 0.0), vertical_profile=profiles.get("left")),
-            Rail("right", origin=(0.0, -RAIL_Y, 0.0), vertical_profile=profiles.get("right")),
-        )
+        parent = None
+        if track is None:
+            b.add(
+                Rail("left", origin=(0.0, RAIL_Y, 0.0), vertical_profile=profiles.get("left")),
+                Rail("right", origin=(0.0, -RAIL_Y, 0.0), vertical_profile=profiles.get("right")),
+            )
+        else:
+            parent = "track"
+            b.guideway = track.alignment
+            b.add(
+                TrackFrame(parent, start=track.start, speed=track.speed),
+                TrackRail("left", lateral=RAIL_Y, vertical_profile=profiles.get("left")),
+                TrackRail("right", lateral=-RAIL_Y, vertical_profile=profiles.get("right")),
+            )
         driver = CurrentDriver(self.driver_cutoff, self.current_limit)
         controller = PdController(
             k_p=gains.k_p,
@@ -260,7 +343,11 @@ class ConveyorDesign:
         )
         law = self.magnet_law()
         if self.secondary_stiffness is not None:
-            add_suspended_conveyor(b, self, CORNERS, law, driver, controller, BODY_SIZE, GRAVITY)
+            add_suspended_conveyor(
+                b, self, CORNERS, law, driver, controller, BODY_SIZE, GRAVITY, parent
+            )
+            if track is not None:
+                track.add_guidance(b, self.car_mass)
             return b
         inertia = box_inertia(self.mass, BODY_SIZE) if self.inertia is None else self.inertia
         b.add(
@@ -268,9 +355,11 @@ class ConveyorDesign:
                 "conveyor",
                 self.mass,
                 inertia,
-                joint=FreeJoint(position=(0.0, 0.0, self.resting_height())),
+                joint=FreeJoint(parent=parent, position=(0.0, 0.0, self.resting_height())),
             )
         )
+        if track is not None:
+            track.add_guidance(b, self.mass)
         for name, (x, y) in CORNERS.items():
             rail = "left" if y > 0 else "right"
             b.add(

@@ -36,8 +36,9 @@ from maglev.guideway import (
     limit_versine,
     synthesise,
 )
+from maglev.guideway.alignment import Alignment
 from maglev.result import Result
-from maglev.scenarios.conveyor import CORNERS, ConveyorDesign
+from maglev.scenarios.conveyor import CORNERS, ConveyorDesign, TrackRun
 from maglev.simulation import simulate
 
 START_X = 1.0
@@ -89,23 +90,41 @@ def sensor_points() -> dict[str, tuple[float, float, float]]:
 
 
 def sensor_accelerations(result: Result) -> np.ndarray:
-    """Vertical car-body acceleration [m/s²] at the four sensor points, (n, 4)."""
+    """Vertical car-body acceleration [m/s²] at the four sensor points, (n, 4): the
+    kinematic acceleration along the car body's z axis (what an accelerometer on the car
+    reads, less gravity; on level straight track the world vertical to second order)."""
+    q = result.bodies["conveyor"]["quaternion"]
+    w, x, y, z = q.T
+    up = np.stack([2.0 * (x * z + w * y), 2.0 * (y * z - w * x), 1.0 - 2.0 * (x * x + y * y)], 1)
     return np.stack(
-        [result.point_acceleration("conveyor", p)[:, 2] for p in sensor_points().values()],
+        [
+            np.einsum("ij,ij->i", result.point_acceleration("conveyor", p), up)
+            for p in sensor_points().values()
+        ],
         axis=1,
     )
 
 
-def running_model(conveyor: ConveyorDesign, profiles: dict[str, Profile] | None, speed: float):
+def running_model(
+    conveyor: ConveyorDesign,
+    profiles: dict[str, Profile] | None,
+    speed: float,
+    track: TrackRun | None = None,
+):
     """The running conveyor: ``(model, builder, y0, reference)`` with the controllers on
     from t = 0 at a constant nominal-gap reference, and ``y0`` the levitated equilibrium at
-    ``START_X`` moving at ``speed`` [m/s] (``profiles`` None: flat rails)."""
+    ``START_X`` moving at ``speed`` [m/s] (``profiles`` None: flat rails). With ``track``
+    the car rides its track frame (from ``track.start`` at ``track.speed``) along its
+    alignment instead of coasting along straight rails."""
     reference = ramp_reference([0.0], [conveyor.gap_nominal])
-    builder = conveyor.builder(reference, on_time=0.0, off_time=None, rail_profiles=profiles)
+    builder = conveyor.builder(
+        reference, on_time=0.0, off_time=None, rail_profiles=profiles, track=track
+    )
     model = builder.build()
     y0 = conveyor.levitated_state(model)
-    y0[model.state_names.index("conveyor.x")] = START_X
-    y0[model.state_names.index("conveyor.vx")] = speed
+    if track is None:
+        y0[model.state_names.index("conveyor.x")] = START_X
+        y0[model.state_names.index("conveyor.vx")] = speed
     return model, builder, y0, reference
 
 
@@ -115,11 +134,15 @@ def conveyor_running(
     secondary_stiffness: float | None = None,
     secondary_damping_ratio: float = 0.3,
     irregularity_seed: int = 0,
-    length: float = 32.0,
+    length: float | None = None,
+    alignment: Alignment | None = None,
+    guidance_stiffness: float = 5.0e4,
+    guidance_damping_ratio: float = 0.5,
     t_end: float | None = None,
     psd: Any = None,
     versine_bound: float = DEFAULT_VERSINE_BOUND,
     chord: float = DEFAULT_CHORD,
+    irregular: bool = True,
     dt: float = 1e-3,
     output_rate: float | None = None,
     method: str = "rk4",
@@ -140,13 +163,22 @@ def conveyor_running(
     irregularity_seed : int, default 0
         Seed of the rail profiles (same seed, same rails, bit for bit).
     length : float, default 32.0
-        Guideway length [m].
+        Guideway length [m] of the straight run (with ``alignment``: its length).
+    alignment : maglev.guideway.Alignment or None
+        A (curved) guideway: the car rides a :class:`maglev.TrackFrame` from s = 1 m at
+        ``speed``, the rails follow the alignment at ±0.4 m and the profiles run over its s.
+        Default None: straight rails, the car coasting at ``speed``.
+    guidance_stiffness, guidance_damping_ratio : float
+        The idealised guidance to the track frame with ``alignment`` [N/m, -] (see
+        :class:`maglev.scenarios.TrackRun`); default 5e4 N/m, 0.5.
     t_end : float or None
         End of the run [s]; default until the front poles reach the end of the guideway
         (rounded down to 10 ms).
     psd, versine_bound, chord
         Irregularity PSD (default S = A/Ω², A = 5e-8 m·rad), allowable versine [m] (±2 mm)
         and its chord [m] (1 m).
+    irregular : bool, default True
+        False: smooth rails (no irregularity; the alignment's geometry only).
     dt, output_rate, method, rtol, atol
         Integration settings (see :func:`maglev.simulate`).
     **design
@@ -160,7 +192,14 @@ def conveyor_running(
         the sensor points.
     """
     speed = positive("speed", speed, "m/s")
-    length = positive("length", length, "m")
+    if alignment is not None:
+        if length is not None:
+            raise InvalidParameterError(
+                f"length = {length} m: give either length (straight rails) or alignment "
+                f"(whose length, {alignment.length} m, is the guideway's), not both"
+            )
+        length = alignment.length
+    length = positive("length", 32.0 if length is None else length, "m")
     travel = length - START_X - OVERHANG
     if travel <= 0.0:
         raise InvalidParameterError(
@@ -179,10 +218,19 @@ def conveyor_running(
         secondary_damping_ratio=secondary_damping_ratio,
         **design,
     )
-    profiles = rail_profiles(
-        length, seed=irregularity_seed, psd=psd, versine_bound=versine_bound, chord=chord
+    profiles = (
+        rail_profiles(
+            length, seed=irregularity_seed, psd=psd, versine_bound=versine_bound, chord=chord
+        )
+        if irregular
+        else None
     )
-    model, builder, y0, reference = running_model(conveyor, profiles, speed)
+    track = (
+        None
+        if alignment is None
+        else TrackRun(alignment, START_X, speed, guidance_stiffness, guidance_damping_ratio)
+    )
+    model, builder, y0, reference = running_model(conveyor, profiles, speed, track)
     result = simulate(
         model,
         t_end=t_end,

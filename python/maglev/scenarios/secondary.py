@@ -72,9 +72,11 @@ def add_suspended_conveyor(
     controller: PdController,
     body_size: tuple[float, float, float],
     gravity: float,
+    parent: str | None = None,
 ) -> None:
-    """Adds the car body ``conveyor``, the four magnet bodies ``<corner>_magnet`` with their
-    guides, springs, dampers, end stops, magnets and stops to ``b``."""
+    """Adds the car body ``conveyor`` (its free joint to ``parent``: the ground, or a
+    track frame), the four magnet bodies ``<corner>_magnet`` with their guides, springs,
+    dampers, end stops, magnets and stops to ``b``."""
     k = design.secondary_stiffness
     s_eq = spring_deflection(design, gravity)
 
@@ -90,7 +92,7 @@ def add_suspended_conveyor(
             "conveyor",
             design.car_mass,
             box_inertia(design.car_mass, body_size) if design.inertia is None else design.inertia,
-            joint=FreeJoint(position=(0.0, 0.0, z_car)),
+            joint=FreeJoint(parent=parent, position=(0.0, 0.0, z_car)),
         )
     )
     for name, (x, y) in corners.items():
