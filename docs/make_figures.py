@@ -14,4 +14,12 @@ if __name__ == "__main__":
     study.plot(DOCS / "running_fig15.png")
     print(study.table.to_string())
     print(sweep.table.drop(columns=["critical_mode"]).to_string())
+    curve = maglev.guideway.curve(30.0, 6.0, 10.0, speed=3.0, lead_in=4.0, lead_out=6.0)
+    runs = {
+        label: maglev.scenarios.conveyor_running(
+            alignment=curve, secondary_stiffness=k, irregular=False
+        )
+        for label, k in (("rigid", None), ("secondary 25 kN/m", 25e3))
+    }
+    maglev.plot.plot_curve_passage(curve, runs, DOCS / "curve_passage.png")
     print(f"wrote the figures in {DOCS}")

@@ -32,10 +32,11 @@ impl Model {
         } = ws;
         for (m, out) in self.magnets.iter().zip(magnets.iter_mut()) {
             let rail = &self.rails[m.rail];
-            let frame = GapFrame::new(rail, &bodies[m.body], bodies);
+            let mut frame = GapFrame::new(rail, &bodies[m.body], bodies);
             let own_sensor = m.sensor_body == m.body;
             let sensor = if own_sensor {
-                frame.point(&m.sensor_point, &bodies[m.body])
+                // The segments start their rail lookups from the sensor's.
+                frame.point_and_restart(&m.sensor_point, &bodies[m.body])
             } else {
                 let sensor = &bodies[m.sensor_body];
                 GapFrame::new(rail, sensor, bodies).point(&m.sensor_point, sensor)
@@ -92,17 +93,32 @@ impl Model {
                 force: total,
                 min_segment_gap: min_gap,
                 on_rail,
+                sensor_normal: sensor.normal,
+                sensor_on_rail: sensor.on_rail,
             };
         }
         for (s, out) in self.stops.iter().zip(stops.iter_mut()) {
             let rail = &self.rails[s.rail];
-            let frame = GapFrame::new(rail, &bodies[s.body], bodies);
-            let (gap, normal, on_rail) = frame.segment(&s.point, &bodies[s.body]);
+            // A stop at a magnet's own sensor point reads what that sensor read.
+            let (gap, normal, on_rail, rate) = match s.sensor_of {
+                Some(k) => {
+                    let m = &magnets[k];
+                    (m.gap, m.sensor_normal, m.sensor_on_rail, Some(m.gap_rate))
+                }
+                None => {
+                    let frame = GapFrame::new(rail, &bodies[s.body], bodies);
+                    let (gap, normal, on_rail) = frame.segment(&s.point, &bodies[s.body]);
+                    (gap, normal, on_rail, None)
+                }
+            };
             let contact = s.contact(gap);
             let force = if contact == Contact::None {
                 0.0
             } else {
-                let f = s.normal_force(gap, frame.gap_rate(&s.point, &bodies[s.body]));
+                let rate = rate.unwrap_or_else(|| {
+                    GapFrame::new(rail, &bodies[s.body], bodies).gap_rate(&s.point, &bodies[s.body])
+                });
+                let f = s.normal_force(gap, rate);
                 let body = &mut bodies[s.body];
                 body.add_body_force(&(normal * f), &s.point.cross(&(normal * f)));
                 if let Some(k) = rail.body {

@@ -1,4 +1,5 @@
-"""Figures like the seeds': gap and coil-current histories of the four corners.
+"""Figures like the seeds': gap and coil-current histories of the four corners, and runs
+through curves.
 
 The figures are built on :class:`matplotlib.figure.Figure` directly, not through pyplot: no
 global figure state, no GUI backend, nothing opened on screen, and saving renders with Agg,
@@ -17,7 +18,7 @@ from matplotlib.figure import Figure
 if TYPE_CHECKING:  # pragma: no cover
     from .result import Result
 
-__all__ = ["plot_eigenvalue_locus", "plot_liftoff", "reference_gap"]
+__all__ = ["plot_curve_passage", "plot_eigenvalue_locus", "plot_liftoff", "reference_gap"]
 
 
 def reference_gap(reference: Any, t: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
@@ -191,4 +192,69 @@ def plot_eigenvalue_locus(sweep: Any, path: str | os.PathLike | None = None, *, 
     fig.suptitle("Closed-loop eigenvalues vs guide spring stiffness (lift-off hold, 3 mm)")
     if path is not None:
         fig.savefig(os.fspath(path), dpi=dpi)
+    return fig
+
+
+def plot_curve_passage(
+    alignment: Any,
+    results: Mapping[str, Result],
+    path: str | os.PathLike | None = None,
+    *,
+    start: float = 1.0,
+    dpi: int = 150,
+):
+    """A run through a curve: the alignment's plan view with its curvature and cant, and
+    every corner's gap deviation from nominal against the track coordinate of the car
+    centre, one column per result.
+
+    Parameters
+    ----------
+    alignment : maglev.guideway.Alignment
+        The guideway the runs rode.
+    results : mapping of str to Result
+        Runs to compare (label → result), e.g. rigid and with a secondary suspension; each
+        with ``meta["speed"]`` [m/s] (as :func:`maglev.scenarios.conveyor_running` gives).
+    path : path-like, optional
+        Where to save the figure (PNG at ``dpi``).
+    start : float, default 1.0
+        Track coordinate of the car centre at t = 0 [m].
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    s = np.linspace(0.0, alignment.length, 600)
+    geometry = alignment.evaluate(s)
+    fig = Figure(figsize=(11, 6.5), layout="constrained")
+    grid = fig.add_gridspec(2, max(2, len(results)))
+    plan = fig.add_subplot(grid[0, 0])
+    plan.plot(geometry["x"], geometry["y"], color="k")
+    for joint in alignment.section_starts[1:]:
+        p = alignment.evaluate([joint])
+        plan.plot(p["x"], p["y"], "o", color="tab:red", ms=4)
+    plan.set_aspect("equal", adjustable="datalim")
+    plan.set_xlabel("x [m]")
+    plan.set_ylabel("y [m]")
+    plan.set_title("plan view (joints ●)")
+    profile = fig.add_subplot(grid[0, 1:])
+    profile.plot(s, geometry["curvature"] * 1e3, color="tab:blue", label="curvature [1/km]")
+    profile.plot(s, np.degrees(geometry["cant"]) * 10.0, color="tab:orange", label="cant [0.1°]")
+    profile.set_xlabel("s [m]")
+    profile.legend(loc="best")
+    profile.grid(True, alpha=0.3)
+    for column, (label, r) in enumerate(results.items()):
+        ax = fig.add_subplot(grid[1, column])
+        station = start + float(r.meta.get("speed", 0.0)) * r.t
+        for k, name in enumerate(r.magnet_names):
+            ax.plot(station, (r.gap[:, k] - 3e-3) * 1e3, label=name)
+        ax.axhline(1.0, color="k", lw=0.6, ls="--")
+        ax.axhline(-1.0, color="k", lw=0.6, ls="--")
+        ax.set_xlabel("car centre s [m]")
+        ax.set_ylabel("gap − 3 mm [mm]")
+        ax.set_title(label)
+        ax.grid(True, alpha=0.3)
+        if column == 0:
+            ax.legend(fontsize=7, loc="best")
+    if path is not None:
+        fig.savefig(path, dpi=dpi)
     return fig

@@ -124,14 +124,8 @@ pub struct CrossSection {
     pub on_alignment: bool,
     /// Centre-line point `c(s)` [m, world].
     pub origin: Vector3<f64>,
-    /// Tangent `t` (world).
+    /// Tangent `t` (world, horizontal).
     pub along: Vector3<f64>,
-    /// Horizontal left normal `n_h` (world).
-    pub level_left: Vector3<f64>,
-    /// Canted left axis `y_t` (world).
-    pub left: Vector3<f64>,
-    /// Canted up axis `z_t` (world).
-    pub up: Vector3<f64>,
     /// Curvature `κ` [1/m].
     pub curvature: f64,
     /// Curvature rate `κ' = dκ/ds` [1/m²].
@@ -145,22 +139,37 @@ pub struct CrossSection {
 }
 
 impl CrossSection {
+    /// Horizontal left normal `n_h = ẑ × t` (world).
+    #[inline]
+    pub fn level_left(&self) -> Vector3<f64> {
+        Vector3::new(-self.along.y, self.along.x, 0.0)
+    }
+
+    /// Canted left axis `y_t = cos φ n_h + sin φ ẑ` (world).
+    #[inline]
+    pub fn left(&self) -> Vector3<f64> {
+        let (sin_cant, cos_cant) = self.cant_sin_cos;
+        Vector3::new(-self.along.y * cos_cant, self.along.x * cos_cant, sin_cant)
+    }
+
+    /// Canted up axis `z_t = −sin φ n_h + cos φ ẑ` (world).
+    #[inline]
+    pub fn up(&self) -> Vector3<f64> {
+        let (sin_cant, cos_cant) = self.cant_sin_cos;
+        Vector3::new(self.along.y * sin_cant, -self.along.x * sin_cant, cos_cant)
+    }
+
     /// The cross-section of an evaluated alignment point at `s` [m] in the section spanning
     /// `section` [m].
     #[inline]
     fn of_point(point: &AlignmentPoint, s: f64, on_alignment: bool, section: (f64, f64)) -> Self {
         let (sin_heading, cos_heading) = point.heading.sin_cos();
         let (sin_cant, cos_cant) = point.cant.sin_cos();
-        let level_left = Vector3::new(-sin_heading, cos_heading, 0.0);
-        let vertical = Vector3::z();
         Self {
             s,
             on_alignment,
             origin: Vector3::new(point.position.x, point.position.y, 0.0),
             along: Vector3::new(cos_heading, sin_heading, 0.0),
-            level_left,
-            left: level_left * cos_cant + vertical * sin_cant,
-            up: vertical * cos_cant - level_left * sin_cant,
             curvature: point.curvature,
             curvature_rate: point.curvature_rate,
             cant_sin_cos: (sin_cant, cos_cant),
@@ -249,23 +258,19 @@ impl CrossSection {
             (a * u, c * u)
         };
         let (sin_turn, cos_turn) = small_sin_cos(heading_change);
-        let along_dir = self.along * cos_turn + self.level_left * sin_turn;
-        let level_left = self.level_left * cos_turn - self.along * sin_turn;
+        let level_left = self.level_left();
+        let along_dir = self.along * cos_turn + level_left * sin_turn;
         let (sin_twist, cos_twist) = small_sin_cos(twist);
         let (sin_cant, cos_cant) = self.cant_sin_cos;
         let (sin_cant, cos_cant) = (
             sin_cant * cos_twist + cos_cant * sin_twist,
             cos_cant * cos_twist - sin_cant * sin_twist,
         );
-        let vertical = Vector3::z();
         Self {
             s: target,
             on_alignment: true,
-            origin: self.origin + self.along * along + self.level_left * across,
+            origin: self.origin + self.along * along + level_left * across,
             along: along_dir,
-            level_left,
-            left: level_left * cos_cant + vertical * sin_cant,
-            up: vertical * cos_cant - level_left * sin_cant,
             curvature: kappa + kappa_rate * u,
             curvature_rate: kappa_rate,
             cant_sin_cos: (sin_cant, cos_cant),
@@ -280,16 +285,22 @@ impl CrossSection {
     fn step_towards(&self, r: &Vector3<f64>) -> f64 {
         let offset = r - self.origin;
         let f = offset.dot(&self.along);
-        let denominator = 1.0 - self.curvature * offset.dot(&self.level_left);
+        let denominator = 1.0 - self.curvature * offset.dot(&self.level_left());
         if self.curvature == 0.0 {
             return f;
         }
         let chord_step = f / denominator;
         let x = self.curvature * chord_step;
         if x.abs() <= 0.1 && denominator > 0.0 {
-            // atan(x)/x = Σ (−x²)^k / (2k + 1), to k = 7 (next term below 1e-17).
+            // atan(x)/x = Σ (−x²)^k / (2k + 1), to k = 7 (next term below 1e-17), or to
+            // k = 4 for |x| ≤ 0.02 (next below 1e-18).
             let x2 = x * x;
-            let series = ATAN_SERIES
+            let terms = if x.abs() <= 0.02 {
+                &ATAN_SERIES[..5]
+            } else {
+                &ATAN_SERIES[..]
+            };
+            let series = terms
                 .iter()
                 .rev()
                 .fold(0.0, |acc, &coefficient| coefficient + x2 * acc);
@@ -323,7 +334,15 @@ impl CrossSection {
                 section = end;
                 continue;
             }
+            let exact = section.curvature_rate == 0.0
+                && target >= section.section.0
+                && target <= section.section.1;
             section = section.advance(alignment, target);
+            if exact {
+                // The circle step is exact within a tangent or an arc (the cross-section
+                // plane does not depend on the cant): no checking step needed.
+                return Some(section);
+            }
         }
         None
     }
@@ -429,16 +448,17 @@ impl TrackRail {
     ) -> TrackGap {
         let p = &self.placement;
         let offset = r - section.origin;
-        let (rho_left, rho_up) = (offset.dot(&section.left), offset.dot(&section.up));
+        let (left, up) = (section.left(), section.up());
+        let (rho_left, rho_up) = (offset.dot(&left), offset.dot(&up));
         let (z, z_slope) = profile_at(vertical, section.s);
         let (y, y_slope) = profile_at(lateral, section.s);
         let gap =
             p.normal_left * (p.lateral + y - rho_left) + p.normal_up * (p.height + z - rho_up);
-        let s_rate =
-            section.along.dot(r_rate) / (1.0 - section.curvature * offset.dot(&section.level_left));
+        let s_rate = section.along.dot(r_rate)
+            / (1.0 - section.curvature * offset.dot(&section.level_left()));
         let twist = s_rate * section.cant_rate;
-        let rho_left_rate = section.left.dot(r_rate) + twist * rho_up;
-        let rho_up_rate = section.up.dot(r_rate) - twist * rho_left;
+        let rho_left_rate = left.dot(r_rate) + twist * rho_up;
+        let rho_up_rate = up.dot(r_rate) - twist * rho_left;
         let rate = p.normal_left * (y_slope * s_rate - rho_left_rate)
             + p.normal_up * (z_slope * s_rate - rho_up_rate);
         let on_profiles = vertical.is_none_or(|q| q.contains(section.s))
@@ -446,7 +466,7 @@ impl TrackRail {
         TrackGap {
             gap,
             rate,
-            normal: section.left * p.normal_left + section.up * p.normal_up,
+            normal: left * p.normal_left + up * p.normal_up,
             on_rail: section.on_alignment && on_profiles,
         }
     }

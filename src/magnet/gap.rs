@@ -9,7 +9,7 @@
 //! point by point in the track's cross-section ([`crate::guideway::track`]), starting from
 //! the body's track frame.
 
-use nalgebra::{Matrix3, Vector3, Vector6};
+use nalgebra::Vector3;
 
 use crate::guideway::track::TrackRail;
 use crate::guideway::{CrossSection, Rail};
@@ -41,35 +41,33 @@ struct FlatFrame {
     rail_angular_velocity: Vector3<f64>,
 }
 
-/// A track rail and the body's pose and velocity.
+/// Where a body's track-rail lookups start, and the body.
 #[derive(Debug, Clone, Copy)]
-struct TrackFrame {
+struct TrackFrame<'a> {
     start: CrossSection,
-    to_body: Matrix3<f64>,
-    origin: Vector3<f64>,
-    velocity: Vector6<f64>,
+    body: &'a BodyScratch,
 }
 
 /// Lives on the stack for one evaluation: the size difference costs nothing (boxing would
 /// allocate in the time loop).
 #[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy)]
-enum Kind {
+enum Kind<'a> {
     Flat(FlatFrame),
-    Track(TrackFrame),
+    Track(TrackFrame<'a>),
 }
 
 /// A rail seen from a body at one instant.
 #[derive(Debug, Clone, Copy)]
 pub struct GapFrame<'a> {
-    kind: Kind,
+    kind: Kind<'a>,
     rail: &'a Rail,
 }
 
 impl<'a> GapFrame<'a> {
     /// The rail's gap frame for a body's current pose; `bodies` gives the rail body's.
     #[inline]
-    pub fn new(rail: &'a Rail, body: &BodyScratch, bodies: &[BodyScratch]) -> Self {
+    pub fn new(rail: &'a Rail, body: &'a BodyScratch, bodies: &[BodyScratch]) -> Self {
         if let Some(track) = &rail.track {
             let start = body.track.unwrap_or_else(|| {
                 CrossSection::at(
@@ -78,12 +76,7 @@ impl<'a> GapFrame<'a> {
                 )
             });
             return Self {
-                kind: Kind::Track(TrackFrame {
-                    start,
-                    to_body: body.x_world.rot,
-                    origin: body.x_world.trans,
-                    velocity: body.velocity,
-                }),
+                kind: Kind::Track(TrackFrame { start, body }),
                 rail,
             };
         }
@@ -130,9 +123,22 @@ impl<'a> GapFrame<'a> {
     /// projection fails).
     #[inline]
     fn track_point(&self, frame: &TrackFrame, track: &TrackRail, point: &Vector3<f64>) -> PointGap {
-        let r = frame.origin + frame.to_body.tr_mul(point);
-        let local_velocity = linear(&frame.velocity) + angular(&frame.velocity).cross(point);
-        let r_rate = frame.to_body.tr_mul(&local_velocity);
+        Self::track_point_section_of(self.rail, frame, track, point).0
+    }
+
+    /// [`GapFrame::track_point`] and the point's cross-section.
+    #[inline]
+    fn track_point_section_of(
+        rail: &Rail,
+        frame: &TrackFrame,
+        track: &TrackRail,
+        point: &Vector3<f64>,
+    ) -> (PointGap, CrossSection) {
+        let body = frame.body;
+        let to_body = &body.x_world.rot;
+        let r = body.x_world.trans + to_body.tr_mul(point);
+        let local_velocity = linear(&body.velocity) + angular(&body.velocity).cross(point);
+        let r_rate = to_body.tr_mul(&local_velocity);
         let (section, settled) = match frame.start.project(&track.alignment, &r) {
             Some(section) => (section, true),
             None => (frame.start, false),
@@ -141,14 +147,37 @@ impl<'a> GapFrame<'a> {
             &section,
             &r,
             &r_rate,
-            self.rail.vertical.as_ref(),
-            self.rail.lateral.as_ref(),
+            rail.vertical.as_ref(),
+            rail.lateral.as_ref(),
         );
-        PointGap {
-            gap: g.gap,
-            rate: g.rate,
-            normal: frame.to_body * g.normal,
-            on_rail: g.on_rail && settled,
+        (
+            PointGap {
+                gap: g.gap,
+                rate: g.rate,
+                normal: to_body * g.normal,
+                on_rail: g.on_rail && settled,
+            },
+            section,
+        )
+    }
+
+    /// [`GapFrame::point`], and for a track rail the frame restarted from the point's
+    /// cross-section, so that nearby points (a magnet's segments around its sensor) start
+    /// their projections close by.
+    #[inline]
+    pub fn point_and_restart(&mut self, point: &Vector3<f64>, body: &BodyScratch) -> PointGap {
+        match &mut self.kind {
+            Kind::Track(frame) => {
+                let track = self
+                    .rail
+                    .track
+                    .as_ref()
+                    .expect("a track frame has a track rail");
+                let (gap, section) = Self::track_point_section_of(self.rail, frame, track, point);
+                frame.start = section;
+                gap
+            }
+            Kind::Flat(_) => self.point(point, body),
         }
     }
 

@@ -217,6 +217,15 @@ pub(super) fn build(spec: &ModelSpec) -> Result<Model> {
             stuck_gap,
             stiffness: check_positive(&format!("{path}.stiffness"), s.stiffness, "N/m")?,
             damping: check_non_negative(&format!("{path}.damping"), s.damping, "N·s/m")?,
+            sensor_of: None,
+        });
+    }
+    for stop in &mut stops {
+        stop.sensor_of = magnets.iter().position(|m| {
+            m.body == stop.body
+                && m.sensor_body == m.body
+                && m.rail == stop.rail
+                && m.sensor_point == stop.point
         });
     }
 

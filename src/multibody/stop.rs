@@ -38,6 +38,9 @@ pub struct GapStop {
     pub stiffness: f64,
     /// Contact damping [N·s/m].
     pub damping: f64,
+    /// The magnet whose own sensor reads this rail at this body point, if any: the stop
+    /// reuses its lookup instead of repeating it.
+    pub sensor_of: Option<usize>,
 }
 
 impl GapStop {

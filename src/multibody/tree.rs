@@ -245,8 +245,8 @@ impl Tree {
         let s_accel = motion.acceleration;
         let rot = Matrix3::from_rows(&[
             section.along.transpose(),
-            section.left.transpose(),
-            section.up.transpose(),
+            section.left().transpose(),
+            section.up().transpose(),
         ]);
         (
             Transform {

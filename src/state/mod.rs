@@ -4,6 +4,8 @@
 //! own states (one coil current per magnet). Names for every entry are in
 //! [`StateLayout::names`].
 
+use nalgebra::Vector3;
+
 use crate::model::Model;
 use crate::multibody::{BodyScratch, Contact, ElementOutput, MarkerState};
 
@@ -52,6 +54,10 @@ pub struct MagnetScratch {
     pub min_segment_gap: f64,
     /// Whether every segment lies over the rail (profiles and alignment).
     pub on_rail: bool,
+    /// Face normal at the sensor point, sensor-body coordinates.
+    pub sensor_normal: Vector3<f64>,
+    /// Whether the sensor point lies over the rail.
+    pub sensor_on_rail: bool,
 }
 
 /// What a stop evaluation left behind.
