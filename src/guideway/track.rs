@@ -47,6 +47,10 @@ pub const PROJECTION_TOLERANCE: f64 = 1e-11;
 /// (rounding of the breakpoint time).
 pub const JOINT_TOLERANCE: f64 = 1e-9;
 
+/// A Newton step [m] below which the iteration ends after taking it: the next would be
+/// of order `κ'·ρ·step²` or `κ²·step²`, below 1e-14 m.
+pub const FINAL_STEP: f64 = 1e-6;
+
 /// Most Newton iterations of one projection (two suffice on railway curves from a start
 /// within a few metres; more means the point is far from the alignment).
 pub const MAX_PROJECTION_ITERATIONS: usize = 12;
@@ -232,6 +236,9 @@ impl CrossSection {
     pub fn advance(&self, alignment: &Alignment, target: f64) -> Self {
         let u = target - self.s;
         let (kappa, kappa_rate) = (self.curvature, self.curvature_rate);
+        if u.abs() <= FINAL_STEP && target >= self.section.0 && target <= self.section.1 {
+            return self.advance_tiny(u);
+        }
         let turn = u.abs() * (kappa.abs() + 0.5 * kappa_rate.abs() * u.abs());
         let twist = self.cant_rate * u;
         let inside = target >= self.section.0 && target <= self.section.1;
@@ -279,18 +286,50 @@ impl CrossSection {
         }
     }
 
+    /// [`CrossSection::advance`] by `|u| ≤` [`FINAL_STEP`] [m] within the section, to first
+    /// order in the turn `θ = u (κ + κ' u/2)` (|θ| < 1e-6: the neglected terms are below
+    /// `u θ²`, 1e-18 m).
+    #[inline]
+    fn advance_tiny(&self, u: f64) -> Self {
+        let (kappa, kappa_rate) = (self.curvature, self.curvature_rate);
+        let turn = u * (kappa + 0.5 * kappa_rate * u);
+        let across = u * u * (0.5 * kappa + kappa_rate * u / 6.0);
+        let level_left = self.level_left();
+        let cos_turn = 1.0 - 0.5 * turn * turn;
+        let twist = self.cant_rate * u;
+        let (sin_cant, cos_cant) = self.cant_sin_cos;
+        let cos_twist = 1.0 - 0.5 * twist * twist;
+        Self {
+            s: self.s + u,
+            on_alignment: true,
+            origin: self.origin + self.along * u + level_left * across,
+            along: self.along * cos_turn + level_left * turn,
+            curvature: kappa + kappa_rate * u,
+            curvature_rate: kappa_rate,
+            cant_sin_cos: (
+                sin_cant * cos_twist + cos_cant * twist,
+                cos_cant * cos_twist - sin_cant * twist,
+            ),
+            cant_rate: self.cant_rate,
+            section: self.section,
+        }
+    }
+
     /// The Newton step [m] towards the cross-section of world point `r` [m]:
     /// `atan2(κ f, 1 − κ d) / κ` (by its series for a small angle).
     #[inline]
     fn step_towards(&self, r: &Vector3<f64>) -> f64 {
         let offset = r - self.origin;
         let f = offset.dot(&self.along);
-        let denominator = 1.0 - self.curvature * offset.dot(&self.level_left());
-        if self.curvature == 0.0 {
+        // On a clothoid, the circle of the curvature halfway to the first-order target
+        // (its heading there is the clothoid's): the step then lands within ~1e-7 m.
+        let curvature = self.curvature + 0.5 * self.curvature_rate * f;
+        if curvature == 0.0 {
             return f;
         }
+        let denominator = 1.0 - curvature * offset.dot(&self.level_left());
         let chord_step = f / denominator;
-        let x = self.curvature * chord_step;
+        let x = curvature * chord_step;
         if x.abs() <= 0.1 && denominator > 0.0 {
             // atan(x)/x = Σ (−x²)^k / (2k + 1), to k = 7 (next term below 1e-17), or to
             // k = 4 for |x| ≤ 0.02 (next below 1e-18).
@@ -306,7 +345,7 @@ impl CrossSection {
                 .fold(0.0, |acc, &coefficient| coefficient + x2 * acc);
             chord_step * series
         } else {
-            (self.curvature * f).atan2(denominator) / self.curvature
+            (curvature * f).atan2(denominator) / curvature
         }
     }
 
@@ -334,13 +373,14 @@ impl CrossSection {
                 section = end;
                 continue;
             }
-            let exact = section.curvature_rate == 0.0
-                && target >= section.section.0
-                && target <= section.section.1;
+            let inside = target >= section.section.0 && target <= section.section.1;
+            let exact = section.curvature_rate == 0.0 && inside;
+            let last = inside && step.abs() <= FINAL_STEP;
             section = section.advance(alignment, target);
-            if exact {
+            if exact || last {
                 // The circle step is exact within a tangent or an arc (the cross-section
-                // plane does not depend on the cant): no checking step needed.
+                // plane does not depend on the cant); after a step below FINAL_STEP
+                // Newton's next one would be below 1e-14 m: no checking step needed.
                 return Some(section);
             }
         }

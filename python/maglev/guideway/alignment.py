@@ -407,9 +407,10 @@ class Alignment:
             The axes (x and y in m, equal aspect).
         """
         if ax is None:
-            import matplotlib.pyplot as plt
+            # A Figure, not pyplot: no global state or GUI backend (as maglev.plot).
+            from matplotlib.figure import Figure
 
-            _, ax = plt.subplots()
+            ax = Figure().subplots()
         n = max(int(points_per_section), 2)
         starts = self.section_starts
         s = np.concatenate(
