@@ -36,23 +36,37 @@ fn params(method: Method, dt: f64, t_end: f64) -> IntegrationParameters {
     }
 }
 
-/// Median wall time [s] and the step count of `runs` runs.
-fn timed(c: &Case, p: &IntegrationParameters, runs: usize) -> (f64, u64) {
-    let mut steps = 0;
-    let mut times: Vec<f64> = (0..runs)
-        .map(|_| {
-            let start = Instant::now();
-            let out = simulate(&c.model, p, Some(&c.y0)).unwrap();
-            steps = out.n_steps;
-            assert!(
-                out.events.is_empty(),
-                "the benchmark run should not raise events"
-            );
-            start.elapsed().as_secs_f64()
+/// Wall time [s] and step count of one run.
+fn once(c: &Case, p: &IntegrationParameters) -> (f64, u64) {
+    let start = Instant::now();
+    let out = simulate(&c.model, p, Some(&c.y0)).unwrap();
+    assert!(
+        out.events.is_empty(),
+        "the benchmark run should not raise events"
+    );
+    (start.elapsed().as_secs_f64(), out.n_steps)
+}
+
+/// Median wall times [s] and step counts of the cases, run in alternation `rounds` times
+/// (so that a drift of the machine's speed affects all alike).
+fn timed(cases: &[&Case], p: &IntegrationParameters, rounds: usize) -> Vec<(f64, u64)> {
+    let mut times = vec![Vec::with_capacity(rounds); cases.len()];
+    let mut steps = vec![0; cases.len()];
+    for _ in 0..rounds {
+        for (k, c) in cases.iter().enumerate() {
+            let (t, n) = once(c, p);
+            times[k].push(t);
+            steps[k] = n;
+        }
+    }
+    times
+        .iter_mut()
+        .zip(steps)
+        .map(|(t, n)| {
+            t.sort_by(f64::total_cmp);
+            (t[rounds / 2], n)
         })
-        .collect();
-    times.sort_by(f64::total_cmp);
-    (times[runs / 2], steps)
+        .collect()
 }
 
 fn bench(c: &mut Criterion) {
@@ -65,8 +79,10 @@ fn bench(c: &mut Criterion) {
         ("dopri5 rtol=1e-5", Method::Dopri5, 1e-4),
     ] {
         let p = params(method, dt, running.t_end);
-        let (t_run, steps) = timed(&running, &p, 7);
-        let (t_flat, flat_steps) = timed(&flat, &p, 7);
+        let timings = timed(&[&running, &flat, &curved], &p, 9);
+        let [(t_run, steps), (t_flat, flat_steps), (t_curve, curve_steps)] = timings[..] else {
+            unreachable!("three cases")
+        };
         println!(
             "running 3 m/s, 30 m, secondary suspension, {name}: {:.2} ms, {steps} steps, \
              {:.3} µs/step, real-time factor {:.0}; flat rails {:.3} µs/step: guideway \
@@ -77,7 +93,6 @@ fn bench(c: &mut Criterion) {
             t_flat / flat_steps as f64 * 1e6,
             100.0 * (1.0 - (t_flat / flat_steps as f64) / (t_run / steps as f64))
         );
-        let (t_curve, curve_steps) = timed(&curved, &p, 7);
         println!(
             "  the same through the R = 30 m canted curve on a track frame: {:.2} ms, \
              {:.3} µs/step, real-time factor {:.0}; guideway lookups (alignment and \
