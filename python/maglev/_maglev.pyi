@@ -49,11 +49,13 @@ class Model:
     def element_names(self) -> list[str]: ...
     @property
     def joint_layout(self) -> list[dict[str, Any]]:
-        """Per body: ``body``, ``type`` (free/fixed/prismatic/revolute), ``parent``,
-        ``q_offset``, ``nq``, ``v_offset``, ``nv`` (offsets into q and v of the state)."""
+        """Per body: ``body``, ``type`` (free/fixed/prismatic/revolute/track), ``parent``,
+        ``q_offset``, ``nq``, ``v_offset``, ``nv`` (offsets into q and v of the state). A free
+        joint whose parent is a track frame carries absolute body-axes velocities."""
     @property
     def breakpoints(self) -> list[float]:
-        """Times [s] where a controller switches or a reference has a corner."""
+        """Times [s] where a controller switches, a reference has a corner, or a track frame
+        crosses a section joint of the guideway."""
 
     def initial_state(self) -> npt.NDArray[np.float64]:
         """The initial state vector from the spec."""
