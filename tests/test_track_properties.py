@@ -88,3 +88,25 @@ def test_the_probe_is_a_real_lookup():
     base = origins[0] + rotations[0] @ np.array([0.0, 0.3, -0.004])
     assert abs(probe_gap(alignment, base, rail) - 0.004) < 1e-12
     assert abs(probe_gap(alignment, base - 0.002 * up, rail) - 0.006) < 1e-12
+
+
+def test_a_rail_frame_is_where_the_core_measures_the_gap():
+    """A probe 3 mm before the face point P(s) along the normal of TrackRail.frame, on a
+    clothoid with a cant ramp and both profiles on an oblique face, reads a 3 mm gap."""
+    from maglev.guideway import Profile
+
+    alignment = Alignment([Tangent(5.0), Clothoid(20.0, 0.0, 0.04, 0.0, -0.08)])
+    grid = np.linspace(0.0, 25.0, 501)
+    rail = TrackRail(
+        "rail",
+        lateral=0.4,
+        height=0.05,
+        roll=0.3,
+        vertical_profile=Profile(grid, 1e-3 * np.sin(grid * 2.1)),
+        lateral_profile=Profile(grid, 2e-3 * np.cos(grid * 1.3)),
+    )
+    for s in (3.0, 11.7, 19.2):
+        points, frames = rail.frame(alignment, [s])
+        normal = frames[0][:, 2]
+        got = probe_gap(alignment, points[0] - 0.003 * normal, rail)
+        assert abs(got - 0.003) < 1e-12, (s, got)

@@ -897,6 +897,45 @@ class TrackRail:
         _set(self, "height", finite(f"{path}.height", self.height, "m"))
         _set(self, "roll", finite(f"{path}.roll", self.roll, "rad"))
 
+    def frame(self, alignment: Any, s) -> tuple[np.ndarray, np.ndarray]:
+        """The face point ``P(s)`` (n, 3) [m, world] and the rail frame (n, 3, 3) — columns
+        the tangent, the in-face direction and the gap normal, ``R(s)·R_x(roll)`` — at track
+        coordinates ``s`` [m] of ``alignment`` (the model's guideway), with the profiles
+        interpolated as the core does (C2 not-a-knot spline on the spec's grid).
+
+        Raises
+        ------
+        maglev.InvalidParameterError
+            If an ``s`` lies off the alignment or off a profile.
+        """
+        from scipy.interpolate import CubicSpline
+
+        s = np.atleast_1d(np.asarray(s, dtype=float))
+        origins, rotations = alignment.track_frame(s)
+        offsets = {}
+        for attr in ("vertical_profile", "lateral_profile"):
+            profile = getattr(self, attr)
+            if profile is None:
+                offsets[attr] = np.zeros_like(s)
+                continue
+            grid = _uniform_profile_spec(f"rails[{self.name}].{attr}", profile)
+            knots = grid["s0"] + grid["spacing"] * np.arange(len(grid["values"]))
+            if np.any(s < knots[0]) or np.any(s > knots[-1]):
+                raise InvalidParameterError(
+                    f"rails[{self.name}].{attr}: s must lie within [{knots[0]}, {knots[-1]}] "
+                    f"m, got [{s.min()}, {s.max()}]"
+                )
+            offsets[attr] = CubicSpline(knots, grid["values"], bc_type="not-a-knot")(s)
+        left, up = rotations[:, :, 1], rotations[:, :, 2]
+        points = (
+            origins
+            + (self.lateral + offsets["lateral_profile"])[:, None] * left
+            + (self.height + offsets["vertical_profile"])[:, None] * up
+        )
+        c, sn = math.cos(self.roll), math.sin(self.roll)
+        roll = np.array([[1.0, 0.0, 0.0], [0.0, c, -sn], [0.0, sn, c]])
+        return points, rotations @ roll
+
     def spec(self) -> dict:
         """The rail as the core's ``RailSpec`` dict with the ``"track"`` key (``origin``,
         ``orientation`` and ``body`` left at their defaults)."""
