@@ -29,8 +29,11 @@
 //! # Projection
 //! `s_r` is found by Newton's method on `f` with the step of the osculating circle,
 //! `Δs = atan2(κ f, 1 − κ (r − c)·n_h) / κ` (`Δs = f` for `κ = 0`), exact in one step on
-//! tangents and arcs, from a start cross-section (the body's track frame, or the previous
-//! point's). It stops when `|Δs| ≤` [`PROJECTION_TOLERANCE`].
+//! tangents and arcs (on a clothoid with `κ` taken halfway to the first-order target), from
+//! a start cross-section (the body's track frame, or a nearby point's). It ends after a step
+//! within a tangent or arc, after a step below [`FINAL_STEP`], or when
+//! `|Δs| ≤` [`PROJECTION_TOLERANCE`]; each new cross-section is advanced from the previous
+//! one by series ([`CrossSection::advance`]).
 
 use std::sync::Arc;
 
