@@ -41,9 +41,10 @@ struct FlatFrame {
     rail_angular_velocity: Vector3<f64>,
 }
 
-/// Where a body's track-rail lookups start, and the body.
+/// A track rail, where a body's lookups on it start, and the body.
 #[derive(Debug, Clone, Copy)]
 struct TrackFrame<'a> {
+    track: &'a TrackRail,
     start: CrossSection,
     body: &'a BodyScratch,
 }
@@ -76,7 +77,7 @@ impl<'a> GapFrame<'a> {
                 )
             });
             return Self {
-                kind: Kind::Track(TrackFrame { start, body }),
+                kind: Kind::Track(TrackFrame { track, start, body }),
                 rail,
             };
         }
@@ -122,8 +123,8 @@ impl<'a> GapFrame<'a> {
     /// rail: the point is projected onto its cross-section (off the guideway if the
     /// projection fails).
     #[inline]
-    fn track_point(&self, frame: &TrackFrame, track: &TrackRail, point: &Vector3<f64>) -> PointGap {
-        Self::track_point_section_of(self.rail, frame, track, point).0
+    fn track_point(&self, frame: &TrackFrame, point: &Vector3<f64>) -> PointGap {
+        Self::track_point_section_of(self.rail, frame, point).0
     }
 
     /// [`GapFrame::track_point`] and the point's cross-section.
@@ -131,9 +132,9 @@ impl<'a> GapFrame<'a> {
     fn track_point_section_of(
         rail: &Rail,
         frame: &TrackFrame,
-        track: &TrackRail,
         point: &Vector3<f64>,
     ) -> (PointGap, CrossSection) {
+        let track = frame.track;
         let body = frame.body;
         let to_body = &body.x_world.rot;
         let r = body.x_world.trans + to_body.tr_mul(point);
@@ -168,12 +169,7 @@ impl<'a> GapFrame<'a> {
     pub fn point_and_restart(&mut self, point: &Vector3<f64>, body: &BodyScratch) -> PointGap {
         match &mut self.kind {
             Kind::Track(frame) => {
-                let track = self
-                    .rail
-                    .track
-                    .as_ref()
-                    .expect("a track frame has a track rail");
-                let (gap, section) = Self::track_point_section_of(self.rail, frame, track, point);
+                let (gap, section) = Self::track_point_section_of(self.rail, frame, point);
                 frame.start = section;
                 gap
             }
@@ -186,14 +182,7 @@ impl<'a> GapFrame<'a> {
     #[inline]
     pub fn point(&self, point: &Vector3<f64>, body: &BodyScratch) -> PointGap {
         match &self.kind {
-            Kind::Track(frame) => {
-                let track = self
-                    .rail
-                    .track
-                    .as_ref()
-                    .expect("a track frame has a track rail");
-                self.track_point(frame, track, point)
-            }
+            Kind::Track(frame) => self.track_point(frame, point),
             Kind::Flat(frame) => {
                 let w = angular(&body.velocity) - frame.rail_angular_velocity;
                 let velocity = linear(&body.velocity) - frame.rail_velocity + w.cross(point);
@@ -219,14 +208,7 @@ impl<'a> GapFrame<'a> {
     #[inline]
     pub fn gap(&self, point: &Vector3<f64>) -> f64 {
         match &self.kind {
-            Kind::Track(frame) => {
-                let track = self
-                    .rail
-                    .track
-                    .as_ref()
-                    .expect("a track frame has a track rail");
-                self.track_point(frame, track, point).gap
-            }
+            Kind::Track(frame) => self.track_point(frame, point).gap,
             Kind::Flat(frame) => {
                 let flat = frame.offset - frame.normal.dot(point);
                 if self.rail.vertical.is_none() {
