@@ -103,21 +103,18 @@ impl Model {
             let (gap, normal, on_rail, rate) = match s.sensor_of {
                 Some(k) => {
                     let m = &magnets[k];
-                    (m.gap, m.sensor_normal, m.sensor_on_rail, Some(m.gap_rate))
+                    (m.gap, m.sensor_normal, m.sensor_on_rail, m.gap_rate)
                 }
                 None => {
-                    let frame = GapFrame::new(rail, &bodies[s.body], bodies);
-                    let (gap, normal, on_rail) = frame.segment(&s.point, &bodies[s.body]);
-                    (gap, normal, on_rail, None)
+                    let p = GapFrame::new(rail, &bodies[s.body], bodies)
+                        .point(&s.point, &bodies[s.body]);
+                    (p.gap, p.normal, p.on_rail, p.rate)
                 }
             };
             let contact = s.contact(gap);
             let force = if contact == Contact::None {
                 0.0
             } else {
-                let rate = rate.unwrap_or_else(|| {
-                    GapFrame::new(rail, &bodies[s.body], bodies).gap_rate(&s.point, &bodies[s.body])
-                });
                 let f = s.normal_force(gap, rate);
                 let body = &mut bodies[s.body];
                 body.add_body_force(&(normal * f), &s.point.cross(&(normal * f)));

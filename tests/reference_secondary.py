@@ -794,12 +794,18 @@ def rhs_plain(t: float, y: np.ndarray, p: Params, on: bool | None = None) -> np.
     f[6:] = np.einsum("ij,ij->i", a, f_body[1:] - mb[1:])
     z = np.linalg.solve(mm, f)
 
+    return _state_rate(y, rot, z, cur_rate, ng)
+
+
+def _state_rate(y: np.ndarray, rot: np.ndarray, z: np.ndarray, cur_rate, ng: int) -> np.ndarray:
+    """ẏ from the solved accelerations ``z = [a (car axes), ω̇, s̈]``: the car's position and
+    quaternion rates, velocities, the guides' rates and the current rates."""
     out = np.empty_like(y)
     out[POS] = y[VEL]
     out[VEL] = rot @ z[0:3]
     out[OMEGA] = z[3:6]
     qw, qx, qy, qz = y[QUAT]
-    wx, wy, wz = w
+    wx, wy, wz = y[OMEGA]
     out[3] = -0.5 * (qx * wx + qy * wy + qz * wz)
     out[4] = 0.5 * (qw * wx + qy * wz - qz * wy)
     out[5] = 0.5 * (qw * wy + qz * wx - qx * wz)
@@ -1043,18 +1049,7 @@ def rhs(t: float, y: np.ndarray, p: Params, on: bool | None = None) -> np.ndarra
     f[6:] = np.einsum("ij,ij->i", p.axis[1:], f_mag - mb[1:])
     z = np.linalg.solve(mm, f)
 
-    out = np.empty_like(y)
-    out[0:3] = y[7:10]
-    out[7:10] = rot @ z[0:3]
-    out[10:13] = z[3:6]
-    out[3] = -0.5 * (qx * wx + qy * wy + qz * wz)
-    out[4] = 0.5 * (qw * wx + qy * wz - qz * wy)
-    out[5] = 0.5 * (qw * wy + qz * wx - qx * wz)
-    out[6] = 0.5 * (qw * wz + qx * wy - qy * wx)
-    out[13 : 13 + ng] = y[13 + ng : 13 + 2 * ng]
-    out[13 + ng : 13 + 2 * ng] = z[6:]
-    out[13 + 2 * ng :] = cur_rate
-    return out
+    return _state_rate(y, rot, z, cur_rate, ng)
 
 
 class Solution(NamedTuple):

@@ -198,12 +198,11 @@ impl CrossSection {
         } else {
             0.0
         };
+        // A clamped coordinate lies on the alignment (the last section, failing that).
         let index = alignment
             .section_index(clamped)
-            .expect("a clamped track coordinate lies on the alignment");
-        let point = alignment
-            .evaluate(clamped)
-            .expect("a clamped track coordinate lies on the alignment");
+            .unwrap_or(alignment.sections().len() - 1);
+        let point = alignment.evaluate_in(index, clamped);
         Self::of_point(
             &point,
             clamped,

@@ -244,34 +244,4 @@ impl<'a> GapFrame<'a> {
             }
         }
     }
-
-    /// Gap [m] and gap rate [m/s] of a body point [m, body coordinates].
-    #[inline]
-    pub fn gap_and_rate(&self, point: &Vector3<f64>, body: &BodyScratch) -> (f64, f64) {
-        let p = self.point(point, body);
-        (p.gap, p.rate)
-    }
-
-    /// Gap rate [m/s] of a body point [m, body coordinates].
-    #[inline]
-    pub fn gap_rate(&self, point: &Vector3<f64>, body: &BodyScratch) -> f64 {
-        self.point(point, body).rate
-    }
-
-    /// The face normal in body coordinates if it is the same for every point (a straight
-    /// rail); `None` for a track rail.
-    #[inline]
-    pub fn uniform_normal(&self) -> Option<Vector3<f64>> {
-        match &self.kind {
-            Kind::Flat(frame) => Some(frame.normal),
-            Kind::Track(_) => None,
-        }
-    }
-
-    /// Whether a body point lies over the rail's profile (and, for a track rail, the
-    /// alignment).
-    #[inline]
-    pub fn on_rail(&self, point: &Vector3<f64>, body: &BodyScratch) -> bool {
-        self.point(point, body).on_rail
-    }
 }

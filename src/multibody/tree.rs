@@ -289,8 +289,7 @@ impl Tree {
     /// relative to their track frame (as a spec gives them) to absolute ones, at time `t`
     /// [s] and coordinates `q`.
     pub fn absolute_velocities_inplace(&self, t: f64, q: &[f64], v: &mut [f64]) {
-        let mut scratch = self.scratch();
-        for (k, body) in self.bodies.iter().enumerate() {
+        for body in &self.bodies {
             let (Some(p), true) = (body.parent, body.absolute_velocity) else {
                 continue;
             };
@@ -306,7 +305,6 @@ impl Tree {
             } else {
                 joint_transform.compose(&body.tree)
             };
-            scratch[k].x_up = x_up;
             let vj = &mut v[body.v_offset..body.v_offset + 6];
             let absolute = Vector6::from_column_slice(vj) + x_up.apply_motion(&frame_velocity);
             vj.copy_from_slice(absolute.as_slice());

@@ -114,6 +114,23 @@ def _non_negative(name: str, value, unit: str) -> float:
     return v
 
 
+def _check_two_corners(psd, *, lower_may_be_zero: bool) -> None:
+    """Validates and stores ``A`` [m·rad] and the corners ``omega_r < omega_c`` [rad/m] of a
+    two-corner PSD (``omega_r`` ≥ 0 or > 0)."""
+    object.__setattr__(psd, "A", _positive("A", psd.A, "m·rad"))
+    c = _positive("omega_c", psd.omega_c, "rad/m")
+    if lower_may_be_zero:
+        r, bound = _non_negative("omega_r", psd.omega_r, "rad/m"), "0 <="
+    else:
+        r, bound = _positive("omega_r", psd.omega_r, "rad/m"), "0 <"
+    if not r < c:
+        raise InvalidParameterError(
+            f"omega_r = {r}: must satisfy {bound} omega_r < omega_c = {c} [rad/m]"
+        )
+    object.__setattr__(psd, "omega_c", c)
+    object.__setattr__(psd, "omega_r", r)
+
+
 def _integer(name: str, value, minimum: int) -> int:
     if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < minimum:
         raise InvalidParameterError(f"{name} = {value!r}: must be an integer >= {minimum}")
@@ -468,15 +485,7 @@ class RailPsd:
     omega_r: float = _OMEGA_R_RAIL
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "A", _positive("A", self.A, "m·rad"))
-        c = _positive("omega_c", self.omega_c, "rad/m")
-        r = _non_negative("omega_r", self.omega_r, "rad/m")
-        if not r < c:
-            raise InvalidParameterError(
-                f"omega_r = {r}: must satisfy 0 <= omega_r < omega_c = {c} [rad/m]"
-            )
-        object.__setattr__(self, "omega_c", c)
-        object.__setattr__(self, "omega_r", r)
+        _check_two_corners(self, lower_may_be_zero=True)
 
     def __call__(self, wavenumber):
         """``S`` [m²/(rad/m)] at ``wavenumber`` Ω [rad/m] (> 0; scalar or array)."""
@@ -522,15 +531,7 @@ class GermanPsd:
     omega_r: float = _OMEGA_R_RAIL
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "A", _positive("A", self.A, "m·rad"))
-        c = _positive("omega_c", self.omega_c, "rad/m")
-        r = _positive("omega_r", self.omega_r, "rad/m")
-        if not r < c:
-            raise InvalidParameterError(
-                f"omega_r = {r}: must satisfy 0 < omega_r < omega_c = {c} [rad/m]"
-            )
-        object.__setattr__(self, "omega_c", c)
-        object.__setattr__(self, "omega_r", r)
+        _check_two_corners(self, lower_may_be_zero=False)
 
     def __call__(self, wavenumber):
         """``S`` [m²/(rad/m)] at ``wavenumber`` Ω [rad/m] (≥ 0; scalar or array)."""
