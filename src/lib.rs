@@ -10,6 +10,7 @@
 //! - [`magnet`]: gap geometry, force laws, current drivers;
 //! - [`control`]: gap controllers and reference trajectories;
 //! - [`guideway`]: rail frames;
+//! - [`spline`]: not-a-knot cubic splines, bicubic and tricubic surfaces;
 //! - [`integrate`]: fixed-step RK4 and adaptive Dormand–Prince 5(4) with dense output;
 //! - [`system`]: the assembled equations of motion; [`simulate`]: the time loop.
 
@@ -21,6 +22,7 @@ pub mod magnet;
 pub mod model;
 pub mod multibody;
 pub mod simulate;
+pub mod spline;
 pub mod state;
 pub mod system;
 

@@ -150,6 +150,7 @@ pub fn simulate(
         .collect();
 
     ws.mode_time = 0.5 * params.dt.min(params.t_end);
+    model.sample_inplace(0.0, &mut y, &mut ws);
     recorder.record(model, 0.0, &y, &mut ws);
     let mut monitor = EventMonitor::new(model, &ws);
     let loop_state = Loop {
@@ -188,6 +189,7 @@ impl Loop<'_> {
         let n_grid = (params.t_end / dt - 1e-9).ceil() as u64;
         let mut next_bp = 0;
         let mut last_checked = 0.0;
+        let sampled = !model.sample_periods().is_empty();
         let mut substep =
             |t: f64, h: f64, y: &mut [f64], ws: &mut Workspace, rec: &mut Recorder| {
                 rk4.begin_step(model, t, h, y, ws);
@@ -197,6 +199,9 @@ impl Loop<'_> {
                 last_checked = t;
                 rk4.finish_step(model, t, h, y, ws);
                 rec.n_steps += 1;
+                if sampled {
+                    model.sample_inplace(t + h, y, ws);
+                }
                 false
             };
         for k in 0..n_grid {
@@ -207,15 +212,20 @@ impl Loop<'_> {
                 next_bp += 1;
             }
             let mut stopped = false;
-            while !stopped
-                && next_bp < self.breakpoints.len()
-                && self.breakpoints[next_bp] < t1 - 1e-9 * dt
-            {
-                let b = self.breakpoints[next_bp];
-                stopped = substep(t, b - t, y, ws, recorder);
+            loop {
+                let breakpoint = self.breakpoints.get(next_bp).copied();
+                let target = breakpoint
+                    .unwrap_or(f64::INFINITY)
+                    .min(model.next_sample_after(t));
+                if stopped || target >= t1 - 1e-9 * dt {
+                    break;
+                }
+                stopped = substep(t, target - t, y, ws, recorder);
                 if !stopped {
-                    t = b;
-                    next_bp += 1;
+                    t = target;
+                    if breakpoint == Some(target) {
+                        next_bp += 1;
+                    }
                 }
             }
             stopped = stopped || substep(t, t1 - t, y, ws, recorder);
@@ -262,9 +272,11 @@ impl Loop<'_> {
         let mut target_index = 0;
         let mut next_output = 1usize;
         let n_samples = recorder.capacity();
+        let sampled = !model.sample_periods().is_empty();
         let (mut t, mut h) = (0.0, params.dt.min(params.max_step));
         while t < t_end {
-            let target = targets[target_index];
+            let breakpoint = targets[target_index];
+            let target = breakpoint.min(model.next_sample_after(t));
             let hits = t + h >= target - 1e-12 * target.abs().max(1.0);
             let h_step = if hits { target - t } else { h };
             let outcome = solver.try_step(model, t, h_step, y, ws);
@@ -299,7 +311,12 @@ impl Loop<'_> {
             let t0 = t;
             t = t1;
             if hits {
-                target_index += 1;
+                if target == breakpoint {
+                    target_index += 1;
+                }
+                if sampled {
+                    model.sample_inplace(t, y, ws);
+                }
                 solver.invalidate();
             }
             h = outcome.h_next.min(params.max_step);

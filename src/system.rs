@@ -3,10 +3,11 @@
 
 use nalgebra::Vector3;
 
+use crate::control::Measurement;
 use crate::integrate::OdeSystem;
-use crate::magnet::GapFrame;
+use crate::magnet::{CommandKind, GapFrame, Magnet};
 use crate::model::Model;
-use crate::multibody::Contact;
+use crate::multibody::{BodyScratch, Contact};
 use crate::state::{MagnetScratch, StopScratch, Workspace};
 
 impl Model {
@@ -17,7 +18,6 @@ impl Model {
         let nv = self.layout.nv;
         let (q, rest) = y.split_at(nq);
         let (v, x) = rest.split_at(nv);
-        let x_offset = nq + nv;
         self.tree
             .kinematics_inplace((t, ws.mode_time), q, v, &mut ws.bodies);
 
@@ -31,71 +31,7 @@ impl Model {
             ..
         } = ws;
         for (m, out) in self.magnets.iter().zip(magnets.iter_mut()) {
-            let rail = &self.rails[m.rail];
-            let mut frame = GapFrame::new(rail, &bodies[m.body], bodies);
-            let own_sensor = m.sensor_body == m.body;
-            let sensor = if own_sensor {
-                // The segments start their rail lookups from the sensor's.
-                frame.point_and_restart(&m.sensor_point, &bodies[m.body])
-            } else {
-                let sensor = &bodies[m.sensor_body];
-                GapFrame::new(rail, sensor, bodies).point(&m.sensor_point, sensor)
-            };
-            let current = x[m.current_index - x_offset];
-            let current_ref = match &m.controller {
-                Some(c) => c.command(
-                    mode_time,
-                    t,
-                    sensor.gap,
-                    sensor.rate,
-                    m.driver.current_limit,
-                ),
-                None => 0.0,
-            };
-            y_rate[m.current_index] = m.driver.current_rate(current_ref, current);
-            let mut total = 0.0;
-            let mut force = Vector3::zeros();
-            let mut moment = Vector3::zeros();
-            let mut min_gap = f64::INFINITY;
-            let mut on_rail = true;
-            for p in &m.segment_points {
-                // The middle segment of an odd split sits at the sensor: no second lookup.
-                let segment = if own_sensor && *p == m.sensor_point {
-                    (sensor.gap, sensor.normal, sensor.on_rail)
-                } else {
-                    frame.segment(p, &bodies[m.body])
-                };
-                let (c, normal, covered) = segment;
-                let f = m.segment_law.force(current, c);
-                let segment_force = normal * f;
-                total += f;
-                force += segment_force;
-                moment += p.cross(&segment_force);
-                min_gap = min_gap.min(c);
-                on_rail &= covered;
-            }
-            let body = &mut bodies[m.body];
-            body.add_body_force(&force, &moment);
-            if let (Some(k), true) = (rail.body, total != 0.0) {
-                // The reaction: the opposite wrench, at the magnet body's origin.
-                let origin = body.x_world.trans;
-                let to_world = body.x_world.rot.transpose();
-                bodies[k].add_world_wrench_at(
-                    &origin,
-                    &(-(to_world * force)),
-                    &(-(to_world * moment)),
-                );
-            }
-            *out = MagnetScratch {
-                gap: sensor.gap,
-                gap_rate: sensor.rate,
-                current_ref,
-                force: total,
-                min_segment_gap: min_gap,
-                on_rail,
-                sensor_normal: sensor.normal,
-                sensor_on_rail: sensor.on_rail,
-            };
+            *out = self.magnet_into(m, (t, mode_time), x, y_rate, bodies);
         }
         for (s, out) in self.stops.iter().zip(stops.iter_mut()) {
             let rail = &self.rails[s.rail];
@@ -162,6 +98,158 @@ impl Model {
             }
         }
         y_rate[nq..nq + nv].copy_from_slice(&ws.qdd);
+    }
+
+    /// One magnet's chain — sensor, controller, coil, force law over the segments — at time
+    /// `t` [s] (modes at `mode_time`): applies its forces to the bodies (and the reaction
+    /// to a moving rail), writes its parts' state rates into `y_rate`, and returns what it
+    /// evaluated.
+    #[inline]
+    fn magnet_into(
+        &self,
+        m: &Magnet,
+        (t, mode_time): (f64, f64),
+        x: &[f64],
+        y_rate: &mut [f64],
+        bodies: &mut [BodyScratch],
+    ) -> MagnetScratch {
+        let x_offset = self.layout.x_offset();
+        let rail = &self.rails[m.rail];
+        let mut frame = GapFrame::new(rail, &bodies[m.body], bodies);
+        let own_sensor = m.sensor_body == m.body;
+        let sensor = if own_sensor {
+            // The segments start their rail lookups from the sensor's.
+            frame.point_and_restart(&m.sensor_point, &bodies[m.body])
+        } else {
+            let sensor = &bodies[m.sensor_body];
+            GapFrame::new(rail, sensor, bodies).point(&m.sensor_point, sensor)
+        };
+        let current = x[m.coil_offset - x_offset];
+        let (command, kind) = match &m.controller {
+            Some(c) => {
+                let measured = Measurement {
+                    gap: sensor.gap,
+                    gap_rate: sensor.rate,
+                    current,
+                };
+                let own = &x[m.controller_offset - x_offset..];
+                let limit = m.coil.command_limit();
+                (
+                    c.command(mode_time, t, &measured, limit, own),
+                    c.command_kind(),
+                )
+            }
+            None => (0.0, CommandKind::Current),
+        };
+        let mut lift_total = 0.0;
+        let mut guidance_total = 0.0;
+        let mut force = Vector3::zeros();
+        let mut moment = Vector3::zeros();
+        let mut min_gap = f64::INFINITY;
+        let mut on_rail = true;
+        let mut inductance = 0.0;
+        let mut back_emf = 0.0;
+        let mut clamped = 0u8;
+        for p in &m.segment_points {
+            // The middle segment of an odd split sits at the sensor: no second lookup.
+            let at_sensor = own_sensor && *p == m.sensor_point;
+            let segment_force = if m.full_segments {
+                let g = if at_sensor {
+                    sensor
+                } else {
+                    frame.point(p, &bodies[m.body])
+                };
+                let s = m
+                    .law
+                    .evaluate(current, g.gap, g.lateral)
+                    .scaled(m.segment_share);
+                lift_total += s.lift;
+                guidance_total += s.guidance;
+                inductance += s.flux_d_current;
+                back_emf += s.flux_d_gap * g.rate + s.flux_d_lateral * g.lateral_rate;
+                clamped |= s.clamped;
+                min_gap = min_gap.min(g.gap);
+                on_rail &= g.on_rail;
+                g.normal * s.lift + g.lateral_axis * s.guidance
+            } else {
+                let (c, normal, covered) = if at_sensor {
+                    (sensor.gap, sensor.normal, sensor.on_rail)
+                } else {
+                    frame.segment(p, &bodies[m.body])
+                };
+                let s = m.law.evaluate(current, c, 0.0);
+                let f = s.lift * m.segment_share;
+                lift_total += f;
+                clamped |= s.clamped;
+                min_gap = min_gap.min(c);
+                on_rail &= covered;
+                normal * f
+            };
+            force += segment_force;
+            moment += p.cross(&segment_force);
+        }
+        let coil = m
+            .coil
+            .evaluate(command, kind, current, back_emf, inductance);
+        y_rate[m.coil_offset] = coil.current_rate;
+        if let Some(c) = &m.controller {
+            // Held outputs change only at sample instants.
+            let n = c.n_states();
+            y_rate[m.controller_offset..m.controller_offset + n].fill(0.0);
+        }
+        let body = &mut bodies[m.body];
+        body.add_body_force(&force, &moment);
+        if let (Some(k), true) = (rail.body, force != Vector3::zeros()) {
+            // The reaction: the opposite wrench, at the magnet body's origin.
+            let origin = body.x_world.trans;
+            let to_world = body.x_world.rot.transpose();
+            bodies[k].add_world_wrench_at(&origin, &(-(to_world * force)), &(-(to_world * moment)));
+        }
+        MagnetScratch {
+            gap: sensor.gap,
+            gap_rate: sensor.rate,
+            current_ref: command,
+            current,
+            voltage: coil.voltage,
+            force: lift_total,
+            guidance_force: guidance_total,
+            lateral: sensor.lateral,
+            table_clamped: clamped,
+            min_segment_gap: min_gap,
+            on_rail,
+            sensor_normal: sensor.normal,
+            sensor_on_rail: sensor.on_rail,
+        }
+    }
+
+    /// At a sample instant `t` [s]: every sampled controller reads its sensor at state `y`
+    /// and updates its held outputs in `y` (kinematics are evaluated into `ws`).
+    pub fn sample_inplace(&self, t: f64, y: &mut [f64], ws: &mut Workspace) {
+        let mut kinematics_done = false;
+        for (index, m) in self.magnets.iter().enumerate() {
+            let Some(c) = &m.controller else { continue };
+            let Some(sampling) = &c.sampling else {
+                continue;
+            };
+            let Some(k) = sampling.sample_number(t) else {
+                continue;
+            };
+            if !kinematics_done {
+                self.kinematics_inplace(t, y, ws);
+                kinematics_done = true;
+            }
+            let rail = &self.rails[m.rail];
+            let sensor = &ws.bodies[m.sensor_body];
+            let g = GapFrame::new(rail, sensor, &ws.bodies).point(&m.sensor_point, sensor);
+            let measured = Measurement {
+                gap: g.gap,
+                gap_rate: g.rate,
+                current: y[m.coil_offset],
+            };
+            let n = c.n_states();
+            let own = &mut y[m.controller_offset..m.controller_offset + n];
+            c.sample_inplace(t, k, index as u64, &measured, m.coil.command_limit(), own);
+        }
     }
 
     /// Forward kinematics of the bodies at time `t` [s] and state `y` into `ws` (poses and

@@ -10,7 +10,8 @@
 //! zero curvature at the ends, so it reproduces any cubic exactly and keeps its O(h⁴)
 //! accuracy up to the ends of the grid. At least 4 samples are required.
 //!
-//! The second derivatives are solved at construction (a tridiagonal system) and stored as
+//! The second derivatives are solved at construction (a tridiagonal system, shared with the
+//! surfaces: [`crate::spline::not_a_knot`]) and stored as
 //! the four polynomial coefficients of each interval; an evaluation is one interval lookup
 //! plus a cubic. The lookup is O(1) for a uniform grid ([`Profile::new`]); a non-uniform
 //! grid ([`Profile::from_points`]) is kept as given (not resampled, so the spline still
@@ -22,6 +23,7 @@
 //! and can raise an event; [`Profile::contains`] tells beforehand.
 
 use crate::error::{MaglevError, Result};
+use crate::spline::not_a_knot;
 
 /// Where the knots are.
 #[derive(Debug, Clone)]
@@ -224,66 +226,6 @@ fn check_values(name: &str, values: &[f64]) -> Result<()> {
         return Err(MaglevError::parameter(format!("{name}[{i}]"), v, "finite"));
     }
     Ok(())
-}
-
-/// Coefficients of the not-a-knot cubic spline through `(x_i, y_i)`, `n ≥ 4`, `x`
-/// strictly increasing.
-///
-/// Unknowns are the second derivatives `M_i`. The interior equations are
-/// `h_{i−1} M_{i−1} + 2(h_{i−1} + h_i) M_i + h_i M_{i+1} = 6(δ_i − δ_{i−1})`; the
-/// not-a-knot conditions (continuous third derivative at knots 1 and n−2) eliminate `M_0`
-/// and `M_{n−1}`, leaving a diagonally dominant tridiagonal system in `M_1 … M_{n−2}`.
-fn not_a_knot(x: &[f64], y: &[f64]) -> Vec<[f64; 4]> {
-    let n = x.len();
-    debug_assert!(n >= 4 && y.len() == n);
-    let h: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
-    let delta: Vec<f64> = (0..n - 1).map(|i| (y[i + 1] - y[i]) / h[i]).collect();
-    let m = n - 2; // unknowns M_1 … M_{n−2}, row k ↔ knot k + 1
-    let mut sub = vec![0.0; m];
-    let mut diag = vec![0.0; m];
-    let mut sup = vec![0.0; m];
-    let mut rhs = vec![0.0; m];
-    for k in 0..m {
-        let i = k + 1;
-        sub[k] = h[i - 1];
-        diag[k] = 2.0 * (h[i - 1] + h[i]);
-        sup[k] = h[i];
-        rhs[k] = 6.0 * (delta[i] - delta[i - 1]);
-    }
-    // M_0 = ((h0 + h1) M_1 − h0 M_2) / h1.
-    let (h0, h1) = (h[0], h[1]);
-    diag[0] += h0 * (h0 + h1) / h1;
-    sup[0] -= h0 * h0 / h1;
-    sub[0] = 0.0;
-    // M_{n−1} = ((ha + hb) M_{n−2} − hb M_{n−3}) / ha, ha = h_{n−3}, hb = h_{n−2}.
-    let (ha, hb) = (h[n - 3], h[n - 2]);
-    diag[m - 1] += hb * (ha + hb) / ha;
-    sub[m - 1] -= hb * hb / ha;
-    sup[m - 1] = 0.0;
-    // Thomas algorithm (no pivoting needed: strictly diagonally dominant).
-    for k in 1..m {
-        let w = sub[k] / diag[k - 1];
-        diag[k] -= w * sup[k - 1];
-        rhs[k] -= w * rhs[k - 1];
-    }
-    let mut second = vec![0.0; n];
-    second[m] = rhs[m - 1] / diag[m - 1];
-    for k in (0..m - 1).rev() {
-        second[k + 1] = (rhs[k] - sup[k] * second[k + 2]) / diag[k];
-    }
-    second[0] = ((h0 + h1) * second[1] - h0 * second[2]) / h1;
-    second[n - 1] = ((ha + hb) * second[n - 2] - hb * second[n - 3]) / ha;
-    (0..n - 1)
-        .map(|i| {
-            let (hi, m0, m1) = (h[i], second[i], second[i + 1]);
-            [
-                y[i],
-                delta[i] - hi * (2.0 * m0 + m1) / 6.0,
-                0.5 * m0,
-                (m1 - m0) / (6.0 * hi),
-            ]
-        })
-        .collect()
 }
 
 #[cfg(test)]

@@ -462,6 +462,13 @@ pub struct TrackGap {
     pub normal: Vector3<f64>,
     /// Whether the point lies over the alignment and the rail's profiles.
     pub on_rail: bool,
+    /// Lateral offset [m] of the point from the face's centre line, along the face's
+    /// lateral axis (the normal turned by −90° about the tangent: left for a lift face).
+    pub lateral: f64,
+    /// Its rate [m/s].
+    pub lateral_rate: f64,
+    /// The face's lateral axis (world).
+    pub lateral_axis: Vector3<f64>,
 }
 
 /// Profile value and slope at `s` [m] (clamped to its range), `(0, 0)` without one.
@@ -503,6 +510,10 @@ impl TrackRail {
         let rho_up_rate = up.dot(r_rate) - twist * rho_left;
         let rate = p.normal_left * (y_slope * s_rate - rho_left_rate)
             + p.normal_up * (z_slope * s_rate - rho_up_rate);
+        let lateral_offset =
+            p.normal_up * (rho_left - p.lateral - y) - p.normal_left * (rho_up - p.height - z);
+        let lateral_rate = p.normal_up * (rho_left_rate - y_slope * s_rate)
+            - p.normal_left * (rho_up_rate - z_slope * s_rate);
         let on_profiles = vertical.is_none_or(|q| q.contains(section.s))
             && lateral.is_none_or(|q| q.contains(section.s));
         TrackGap {
@@ -510,6 +521,9 @@ impl TrackRail {
             rate,
             normal: left * p.normal_left + up * p.normal_up,
             on_rail: section.on_alignment && on_profiles,
+            lateral: lateral_offset,
+            lateral_rate,
+            lateral_axis: left * p.normal_up - up * p.normal_left,
         }
     }
 }

@@ -28,6 +28,13 @@ pub struct PointGap {
     pub normal: Vector3<f64>,
     /// Whether the point lies over the rail (alignment and profiles).
     pub on_rail: bool,
+    /// Lateral offset [m] from the rail's centre line along its lateral axis (the rail
+    /// frame's y axis: left for a lift rail running along +x).
+    pub lateral: f64,
+    /// Lateral offset rate [m/s].
+    pub lateral_rate: f64,
+    /// Unit lateral axis in body coordinates.
+    pub lateral_axis: Vector3<f64>,
 }
 
 /// A straight rail in a body's coordinates.
@@ -35,6 +42,8 @@ pub struct PointGap {
 struct FlatFrame {
     normal: Vector3<f64>,
     offset: f64,
+    lateral_axis: Vector3<f64>,
+    lateral_offset: f64,
     along: Vector3<f64>,
     s_origin: f64,
     rail_velocity: Vector3<f64>,
@@ -106,10 +115,13 @@ impl<'a> GapFrame<'a> {
             }
         };
         let to_body = origin - body.x_world.trans;
+        let lateral_axis = normal.cross(&axis);
         Self {
             kind: Kind::Flat(FlatFrame {
                 normal: rot * normal,
                 offset: normal.dot(&to_body),
+                lateral_axis: rot * lateral_axis,
+                lateral_offset: -lateral_axis.dot(&to_body),
                 along: rot * axis,
                 s_origin: -axis.dot(&to_body),
                 rail_velocity,
@@ -157,6 +169,9 @@ impl<'a> GapFrame<'a> {
                 rate: g.rate,
                 normal: to_body * g.normal,
                 on_rail: g.on_rail && settled,
+                lateral: g.lateral,
+                lateral_rate: g.lateral_rate,
+                lateral_axis: to_body * g.lateral_axis,
             },
             section,
         )
@@ -199,6 +214,9 @@ impl<'a> GapFrame<'a> {
                     rate,
                     normal: frame.normal,
                     on_rail: self.rail.contains(s),
+                    lateral: frame.lateral_offset + frame.lateral_axis.dot(point),
+                    lateral_rate: frame.lateral_axis.dot(&velocity),
+                    lateral_axis: frame.lateral_axis,
                 }
             }
         }

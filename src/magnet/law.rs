@@ -1,19 +1,91 @@
-//! Magnet force laws behind one interface: EM-PM analytic (seed 001 Eq 1) and linearised
-//! (seed 001 Eq 5, with the sign of the transcription corrected).
+//! Magnet force laws behind one interface: EM-PM analytic (seed 001 Eq 1), linearised
+//! (seed 001 Eq 5 / seed 000 Eq 1, with the transcriptions' sign corrected) and a measured
+//! or generated force table on spline surfaces. Every law gives lift, guidance and flux
+//! linkage with their partial derivatives in one [`LawSample`].
+
+use std::f64::consts::PI;
+use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
-/// Attraction force law `F(i, c)` [N] of a magnet (or of one pole-face segment).
+use super::table::{ForceTable, TableSpec};
+
+/// Lift, guidance and flux linkage of a magnet (or of one pole-face segment) at one
+/// `(current, gap, lateral)` point, with their first partial derivatives.
 ///
-/// Sign conventions (DESIGN.md): attraction is positive, `k_c = −∂F/∂c > 0`,
+/// Sign conventions (DESIGN.md): lift is the attraction along the gap normal (positive
+/// towards the rail); guidance is the force on the magnet along its lateral axis (+ left),
+/// restoring, so negative for a positive lateral offset; `k_c = −∂F/∂c > 0`,
 /// `k_i = ∂F/∂i > 0`.
-///
-/// In a model spec it is written `{"type": "empm", "k": …, "i_pm": …, "c_pm": …}` or
-/// `{"type": "linear", "f0": …, "k_c": …, "k_i": …, "c0": …, "i0": …}`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct LawSample {
+    /// Lift (attraction) force [N].
+    pub lift: f64,
+    /// ∂lift/∂current [N/A].
+    pub lift_d_current: f64,
+    /// ∂lift/∂gap [N/m] (negative: `−k_c`).
+    pub lift_d_gap: f64,
+    /// ∂lift/∂lateral [N/m].
+    pub lift_d_lateral: f64,
+    /// Guidance force [N] along the magnet's lateral axis.
+    pub guidance: f64,
+    /// ∂guidance/∂current [N/A].
+    pub guidance_d_current: f64,
+    /// ∂guidance/∂gap [N/m].
+    pub guidance_d_gap: f64,
+    /// ∂guidance/∂lateral [N/m] (negative: restoring).
+    pub guidance_d_lateral: f64,
+    /// Flux linkage of the coil [Wb] (0 if the law has none).
+    pub flux: f64,
+    /// Incremental inductance ∂ψ/∂current [H].
+    pub flux_d_current: f64,
+    /// ∂ψ/∂gap [Wb/m] (the back-EMF per unit gap rate, with sign).
+    pub flux_d_gap: f64,
+    /// ∂ψ/∂lateral [Wb/m].
+    pub flux_d_lateral: f64,
+    /// Bit mask of the table axes clamped at their edge: 1 current, 2 gap, 4 lateral.
+    pub clamped: u8,
+}
+
+impl LawSample {
+    /// The same sample carrying `factor` times every quantity (one of `N` segments: `1/N`).
+    #[inline]
+    pub fn scaled(mut self, factor: f64) -> Self {
+        for v in [
+            &mut self.lift,
+            &mut self.lift_d_current,
+            &mut self.lift_d_gap,
+            &mut self.lift_d_lateral,
+            &mut self.guidance,
+            &mut self.guidance_d_current,
+            &mut self.guidance_d_gap,
+            &mut self.guidance_d_lateral,
+            &mut self.flux,
+            &mut self.flux_d_current,
+            &mut self.flux_d_gap,
+            &mut self.flux_d_lateral,
+        ] {
+            *v *= factor;
+        }
+        self
+    }
+}
+
+/// Table axis bits of [`LawSample::clamped`].
+pub const CLAMPED_CURRENT: u8 = 1;
+/// Gap axis bit.
+pub const CLAMPED_GAP: u8 = 2;
+/// Lateral axis bit.
+pub const CLAMPED_LATERAL: u8 = 4;
+
+/// The serialisable form of a force law, as the Python builder writes it:
+/// `{"type": "empm", "k": …, "i_pm": …, "c_pm": …, "pole_width": …}`,
+/// `{"type": "linear", "f0": …, "k_c": …, "k_i": …, "c0": …, "i0": …, "inductance": …,
+/// "lateral_stiffness": …}` or `{"type": "table", "current": […], "gap": […], …}`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "lowercase", deny_unknown_fields)]
-pub enum ForceLaw {
-    /// `F = k (i + i_pm)² / (c + c_pm)²`, valid for `c + c_pm > 0`.
+pub enum ForceLawSpec {
+    /// See [`ForceLaw::EmPm`].
     #[serde(rename = "empm")]
     EmPm {
         /// Force constant [N·m²/A²].
@@ -22,12 +94,14 @@ pub enum ForceLaw {
         i_pm: f64,
         /// Permanent-magnet bias gap [m].
         c_pm: f64,
+        /// Pole width [m] of the lateral (guidance) correction; default none (no guidance).
+        #[serde(default)]
+        pole_width: Option<f64>,
+        /// Leakage inductance [H], gap-independent; default 0.
+        #[serde(default)]
+        leakage_inductance: f64,
     },
-    /// `F = f0 − k_c (c − c0) + k_i (i − i0)`.
-    ///
-    /// Seed 001 prints Eq 5 as `k_c Δc − k_i Δi + F0`, which would make the force grow
-    /// with the gap; with its own definitions of `k_c` and `k_i` (both positive) the
-    /// first-order Taylor expansion of Eq 1 is the form used here.
+    /// See [`ForceLaw::Linear`].
     Linear {
         /// Force at the operating point [N].
         f0: f64,
@@ -39,18 +113,91 @@ pub enum ForceLaw {
         c0: f64,
         /// Operating-point current [A].
         i0: f64,
+        /// Inductance `L0` [H] at the operating point; default 0 (no flux: current coils only).
+        #[serde(default)]
+        inductance: f64,
+        /// Lateral (guidance) stiffness [N/m]; default 0.
+        #[serde(default)]
+        lateral_stiffness: f64,
     },
+    /// A force table on spline surfaces.
+    Table(TableSpec),
+}
+
+/// Attraction force law of a magnet (the whole magnet; a segment takes a share of it).
+#[derive(Debug, Clone)]
+pub enum ForceLaw {
+    /// `F = k (i + i_pm)² / (c + c_pm)²`, valid for `c + c_pm > 0`, from the co-energy
+    /// `W′ = k (i + i_pm)² / b · g(b, y) / w` with `b = c + c_pm`; with a pole width `w`
+    /// the lateral correction of `docs/magnetics.md`: lift `F0 [1 − (2y/(πw)) atan(y/b)]`,
+    /// guidance `−F0 (2b/(πw)) atan(y/b)`. Flux linkage `ψ = ∂W′/∂i + L_σ i`.
+    EmPm {
+        /// Force constant [N·m²/A²].
+        k: f64,
+        /// Permanent-magnet bias current [A].
+        i_pm: f64,
+        /// Permanent-magnet bias gap [m].
+        c_pm: f64,
+        /// Pole width [m]; `None`: no lateral dependence.
+        pole_width: Option<f64>,
+        /// Leakage inductance [H].
+        leakage_inductance: f64,
+    },
+    /// `F = f0 − k_c (c − c0) + k_i (i − i0)`, guidance `−k_y y`, flux linkage
+    /// `ψ = L0 (i − i0) − k_i (c − c0)` (reciprocity: `∂ψ/∂c = −∂F/∂i`).
+    ///
+    /// Seed 001 prints Eq 5 (and seed 000 Eq 1) as `k_c Δc − k_i Δi + F0`, which would make
+    /// the force grow with the gap; with their own definitions of `k_c` and `k_i` (both
+    /// positive) the first-order Taylor expansion is the form used here.
+    Linear {
+        /// Force at the operating point [N].
+        f0: f64,
+        /// Gap stiffness [N/m].
+        k_c: f64,
+        /// Current gain [N/A].
+        k_i: f64,
+        /// Operating-point gap [m].
+        c0: f64,
+        /// Operating-point current [A].
+        i0: f64,
+        /// Inductance `L0` [H].
+        inductance: f64,
+        /// Lateral stiffness `k_y` [N/m].
+        lateral_stiffness: f64,
+    },
+    /// A force table, shared between segments, magnets and runs.
+    Table(Arc<ForceTable>),
 }
 
 impl ForceLaw {
-    /// Force [N] at current `current` [A] and gap `gap` [m].
+    /// Lift, guidance and flux linkage with their partials at `current` [A], `gap` [m] and
+    /// lateral offset `lateral` [m].
     #[inline]
-    pub fn force(&self, current: f64, gap: f64) -> f64 {
-        match *self {
-            ForceLaw::EmPm { k, i_pm, c_pm } => {
+    pub fn evaluate(&self, current: f64, gap: f64, lateral: f64) -> LawSample {
+        match self {
+            ForceLaw::EmPm {
+                k,
+                i_pm,
+                c_pm,
+                pole_width,
+                leakage_inductance,
+            } => {
                 let a = current + i_pm;
                 let b = gap + c_pm;
-                k * a * a / (b * b)
+                let f0 = k * a * a / (b * b);
+                let mut s = LawSample {
+                    lift: f0,
+                    lift_d_current: 2.0 * k * a / (b * b),
+                    lift_d_gap: -2.0 * f0 / b,
+                    flux: 2.0 * k * a / b + leakage_inductance * current,
+                    flux_d_current: 2.0 * k / b + leakage_inductance,
+                    flux_d_gap: -2.0 * k * a / (b * b),
+                    ..Default::default()
+                };
+                if let Some(w) = *pole_width {
+                    lateral_correction(&mut s, (*k, a, b, w, lateral));
+                }
+                s
             }
             ForceLaw::Linear {
                 f0,
@@ -58,62 +205,91 @@ impl ForceLaw {
                 k_i,
                 c0,
                 i0,
-            } => f0 - k_c * (gap - c0) + k_i * (current - i0),
+                inductance,
+                lateral_stiffness,
+            } => LawSample {
+                lift: f0 - k_c * (gap - c0) + k_i * (current - i0),
+                lift_d_current: *k_i,
+                lift_d_gap: -k_c,
+                guidance: -lateral_stiffness * lateral,
+                guidance_d_lateral: -lateral_stiffness,
+                flux: inductance * (current - i0) - k_i * (gap - c0),
+                flux_d_current: *inductance,
+                flux_d_gap: -k_i,
+                ..Default::default()
+            },
+            ForceLaw::Table(table) => {
+                let s = table.evaluate(current, gap, lateral);
+                let [c_current, c_gap, c_lateral] = s.out_of_range;
+                LawSample {
+                    lift: s.lift,
+                    lift_d_current: s.d_lift_d_current,
+                    lift_d_gap: s.d_lift_d_gap,
+                    lift_d_lateral: s.d_lift_d_lateral,
+                    guidance: s.guidance,
+                    guidance_d_current: s.d_guidance_d_current,
+                    guidance_d_gap: s.d_guidance_d_gap,
+                    guidance_d_lateral: s.d_guidance_d_lateral,
+                    flux: s.flux_linkage,
+                    flux_d_current: s.d_flux_linkage_d_current,
+                    flux_d_gap: s.d_flux_linkage_d_gap,
+                    flux_d_lateral: s.d_flux_linkage_d_lateral,
+                    clamped: u8::from(c_current) * CLAMPED_CURRENT
+                        | u8::from(c_gap) * CLAMPED_GAP
+                        | u8::from(c_lateral) * CLAMPED_LATERAL,
+                }
+            }
         }
+    }
+
+    /// Force [N] at current `current` [A] and gap `gap` [m], no lateral offset.
+    #[inline]
+    pub fn force(&self, current: f64, gap: f64) -> f64 {
+        self.evaluate(current, gap, 0.0).lift
     }
 
     /// Force [N], gap stiffness `k_c = −∂F/∂c` [N/m] and current gain `k_i = ∂F/∂i` [N/A].
     pub fn force_and_gains(&self, current: f64, gap: f64) -> (f64, f64, f64) {
-        match *self {
-            ForceLaw::EmPm { k, i_pm, c_pm } => {
-                let a = current + i_pm;
-                let b = gap + c_pm;
-                let f = k * a * a / (b * b);
-                (f, 2.0 * f / b, 2.0 * k * a / (b * b))
-            }
-            ForceLaw::Linear { k_c, k_i, .. } => (self.force(current, gap), k_c, k_i),
-        }
+        let s = self.evaluate(current, gap, 0.0);
+        (s.lift, -s.lift_d_gap, s.lift_d_current)
     }
 
-    /// The same law carrying `factor` times the force (one of `N` equal segments: `1/N`).
-    pub fn scaled(&self, factor: f64) -> Self {
-        match *self {
-            ForceLaw::EmPm { k, i_pm, c_pm } => ForceLaw::EmPm {
-                k: k * factor,
-                i_pm,
-                c_pm,
-            },
-            ForceLaw::Linear {
-                f0,
-                k_c,
-                k_i,
-                c0,
-                i0,
-            } => ForceLaw::Linear {
-                f0: f0 * factor,
-                k_c: k_c * factor,
-                k_i: k_i * factor,
-                c0,
-                i0,
-            },
-        }
-    }
-
-    /// The smallest gap [m] the law is defined at (exclusive): `−c_pm`, or −∞.
+    /// The smallest gap [m] the law is defined at (exclusive): `−c_pm`, the table's first
+    /// gap knot is not a limit (the table clamps), or −∞.
     pub fn singular_gap(&self) -> f64 {
-        match *self {
+        match self {
             ForceLaw::EmPm { c_pm, .. } => -c_pm,
-            ForceLaw::Linear { .. } => f64::NEG_INFINITY,
+            _ => f64::NEG_INFINITY,
         }
     }
 
-    /// Current [A] that produces `force` [N] at `gap` [m] (the larger root for EM-PM),
-    /// or `None` if no current does.
+    /// Whether the law depends on the lateral offset (guidance).
+    pub fn has_lateral(&self) -> bool {
+        match self {
+            ForceLaw::EmPm { pole_width, .. } => pole_width.is_some(),
+            ForceLaw::Linear {
+                lateral_stiffness, ..
+            } => *lateral_stiffness != 0.0,
+            ForceLaw::Table(t) => t.has_lateral(),
+        }
+    }
+
+    /// Whether the law gives a flux linkage (a voltage-driven coil needs one).
+    pub fn has_flux(&self) -> bool {
+        match self {
+            ForceLaw::EmPm { .. } => true,
+            ForceLaw::Linear { inductance, .. } => *inductance > 0.0,
+            ForceLaw::Table(t) => t.has_flux_linkage(),
+        }
+    }
+
+    /// Current [A] that produces `force` [N] at `gap` [m] and no lateral offset (the larger
+    /// root for EM-PM, within the grid for a table), or `None` if no current does.
     pub fn equilibrium_current(&self, force: f64, gap: f64) -> Option<f64> {
-        match *self {
-            ForceLaw::EmPm { k, i_pm, c_pm } => {
+        match self {
+            ForceLaw::EmPm { k, i_pm, c_pm, .. } => {
                 let b = gap + c_pm;
-                (force >= 0.0 && b > 0.0 && k > 0.0).then(|| (force / k).sqrt() * b - i_pm)
+                (force >= 0.0 && b > 0.0 && *k > 0.0).then(|| (force / k).sqrt() * b - i_pm)
             }
             ForceLaw::Linear {
                 f0,
@@ -121,56 +297,183 @@ impl ForceLaw {
                 k_i,
                 c0,
                 i0,
-            } => (k_i != 0.0).then(|| i0 + (force - f0 + k_c * (gap - c0)) / k_i),
+                ..
+            } => (*k_i != 0.0).then(|| i0 + (force - f0 + k_c * (gap - c0)) / k_i),
+            ForceLaw::Table(t) => t.equilibrium_current(force, gap, 0.0),
         }
     }
+}
+
+/// The lateral correction of the EM-PM/EMS law from the overlap permeance
+/// `P ∝ [w − (2/π)(y atan(y/b) − (b/2) ln(1 + y²/b²))] / b` (EMS_VEHICLE.md, with the gap
+/// `b = c + c_pm`): all of lift, guidance and flux linkage from one co-energy
+/// `W′ = k a² g / (b w)`, `a = i + i_pm`.
+#[inline]
+fn lateral_correction(s: &mut LawSample, (k, a, b, w, y): (f64, f64, f64, f64, f64)) {
+    let r = y / b;
+    let at = r.atan();
+    let ln = (r * r).ln_1p();
+    // g(b, y) = w − (2/π)(y atan(y/b) − (b/2) ln(1 + y²/b²)) and its partials.
+    let g = w - (2.0 / PI) * (y * at - 0.5 * b * ln);
+    let g_b = ln / PI;
+    let g_y = -(2.0 / PI) * at;
+    // ∂²g: g_bb = −(2/π) y²/(b (b² + y²)), g_by = (2/π) y/(b² + y²), g_yy = −(2/π) b/(b² + y²).
+    let d2 = b * b + y * y;
+    let g_bb = -(2.0 / PI) * y * y / (b * d2);
+    let g_by = (2.0 / PI) * y / d2;
+    let g_yy = -(2.0 / PI) * b / d2;
+    let kw = k / w;
+    // W′ = kw a² g / b;  lift = −∂W′/∂b;  guidance = ∂W′/∂y;  ψ = ∂W′/∂a.
+    let h = g / b; // W′ / (kw a²)
+    let h_b = g_b / b - g / (b * b);
+    let h_y = g_y / b;
+    let h_bb = g_bb / b - 2.0 * g_b / (b * b) + 2.0 * g / (b * b * b);
+    let h_by = g_by / b - g_y / (b * b);
+    let h_yy = g_yy / b;
+    let a2 = a * a;
+    s.lift = -kw * a2 * h_b;
+    s.lift_d_current = -2.0 * kw * a * h_b;
+    s.lift_d_gap = -kw * a2 * h_bb;
+    s.lift_d_lateral = -kw * a2 * h_by;
+    s.guidance = kw * a2 * h_y;
+    s.guidance_d_current = 2.0 * kw * a * h_y;
+    s.guidance_d_gap = kw * a2 * h_by;
+    s.guidance_d_lateral = kw * a2 * h_yy;
+    // The leakage term L_σ i of the flux linkage has no lateral or gap dependence.
+    let leakage_flux = s.flux - 2.0 * k * a / b;
+    let leakage_inductance = s.flux_d_current - 2.0 * k / b;
+    s.flux = 2.0 * kw * a * h + leakage_flux;
+    s.flux_d_current = 2.0 * kw * h + leakage_inductance;
+    s.flux_d_gap = 2.0 * kw * a * h_b;
+    s.flux_d_lateral = 2.0 * kw * a * h_y;
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    const EMPM: ForceLaw = ForceLaw::EmPm {
-        k: 2.4639e-4,
-        i_pm: 9.1,
-        c_pm: 2.4e-3,
-    };
+    fn empm(pole_width: Option<f64>) -> ForceLaw {
+        ForceLaw::EmPm {
+            k: 2.4639e-4,
+            i_pm: 9.1,
+            c_pm: 2.4e-3,
+            pole_width,
+            leakage_inductance: 0.01,
+        }
+    }
+
+    /// Central differences of every field of the sample along one input.
+    fn fd(law: &ForceLaw, x: [f64; 3], axis: usize, h: f64) -> LawSample {
+        let (mut p, mut m) = (x, x);
+        p[axis] += h;
+        m[axis] -= h;
+        let (a, b) = (
+            law.evaluate(p[0], p[1], p[2]),
+            law.evaluate(m[0], m[1], m[2]),
+        );
+        let d = |u: f64, v: f64| (u - v) / (2.0 * h);
+        LawSample {
+            lift: d(a.lift, b.lift),
+            guidance: d(a.guidance, b.guidance),
+            flux: d(a.flux, b.flux),
+            ..Default::default()
+        }
+    }
+
+    fn close(a: f64, b: f64, scale: f64, what: &str) {
+        assert!((a - b).abs() <= 1e-6 * scale, "{what}: {a} vs {b}");
+    }
 
     #[test]
-    fn gains_match_central_differences() {
-        for &(i, c) in &[(0.0, 3e-3), (-3.0, 1.5e-3), (4.0, 5e-3), (7.5, 0.8e-3)] {
-            let (_, k_c, k_i) = EMPM.force_and_gains(i, c);
-            let (hc, hi) = (1e-9, 1e-6);
-            let k_c_fd = -(EMPM.force(i, c + hc) - EMPM.force(i, c - hc)) / (2.0 * hc);
-            let k_i_fd = (EMPM.force(i + hi, c) - EMPM.force(i - hi, c)) / (2.0 * hi);
-            assert!((k_c - k_c_fd).abs() < 1e-6 * k_c, "k_c {k_c} vs {k_c_fd}");
-            assert!((k_i - k_i_fd).abs() < 1e-6 * k_i, "k_i {k_i} vs {k_i_fd}");
+    fn partials_match_central_differences() {
+        for law in [empm(None), empm(Some(0.02))] {
+            for &x in &[[0.0, 3e-3, 0.0], [-3.0, 1.5e-3, 2e-3], [4.0, 5e-3, -4e-3]] {
+                let s = law.evaluate(x[0], x[1], x[2]);
+                let scale = s.lift.abs() / x[1];
+                let di = fd(&law, x, 0, 1e-5);
+                let dc = fd(&law, x, 1, 1e-9);
+                let dy = fd(&law, x, 2, 1e-9);
+                close(s.lift_d_current, di.lift, s.lift.abs(), "dF/di");
+                close(s.lift_d_gap, dc.lift, scale, "dF/dc");
+                close(s.lift_d_lateral, dy.lift, scale, "dF/dy");
+                close(s.guidance_d_current, di.guidance, s.lift.abs(), "dFy/di");
+                close(s.guidance_d_gap, dc.guidance, scale, "dFy/dc");
+                close(s.guidance_d_lateral, dy.guidance, scale, "dFy/dy");
+                let flux_scale = s.flux.abs().max(1e-3);
+                close(s.flux_d_current, di.flux, flux_scale, "dpsi/di");
+                close(s.flux_d_gap, dc.flux, flux_scale / x[1], "dpsi/dc");
+                close(s.flux_d_lateral, dy.flux, flux_scale / x[1], "dpsi/dy");
+            }
         }
     }
 
     #[test]
+    fn one_co_energy_gives_reciprocity() {
+        let law = empm(Some(0.02));
+        for &(i, c, y) in &[(1.0, 3e-3, 2e-3), (-2.0, 4e-3, -5e-3), (6.0, 2e-3, 1e-2)] {
+            let s = law.evaluate(i, c, y);
+            // ∂F_y/∂c = −∂F_z/∂y and ∂ψ/∂c = −∂F_z/∂i, ∂ψ/∂y = ∂F_y/∂i.
+            close(s.guidance_d_gap, -s.lift_d_lateral, s.lift / c, "dFy/dc");
+            close(
+                s.flux_d_gap,
+                -s.lift_d_current,
+                s.lift_d_current.abs(),
+                "dpsi/dc",
+            );
+            close(
+                s.flux_d_lateral,
+                s.guidance_d_current,
+                s.lift_d_current.abs(),
+                "dpsi/dy",
+            );
+        }
+    }
+
+    #[test]
+    fn guidance_is_odd_and_restoring_lift_even_and_falling() {
+        let law = empm(Some(0.02));
+        let centre = law.evaluate(2.0, 3e-3, 0.0);
+        assert_eq!(centre.guidance, 0.0);
+        let plain = empm(None).evaluate(2.0, 3e-3, 0.0);
+        close(centre.lift, plain.lift, plain.lift, "lift at y = 0");
+        let mut last = centre.lift;
+        for y in [1e-3, 3e-3, 6e-3, 1.2e-2] {
+            let (p, m) = (law.evaluate(2.0, 3e-3, y), law.evaluate(2.0, 3e-3, -y));
+            assert!(p.guidance < 0.0, "restoring at y = {y}");
+            close(p.guidance, -m.guidance, p.lift, "odd");
+            close(p.lift, m.lift, p.lift, "even");
+            assert!(p.lift < last, "lift falls with |y|");
+            last = p.lift;
+        }
+        // Small-offset guidance stiffness 2 F0 / (π w).
+        let k_y = -centre.guidance_d_lateral;
+        close(k_y, 2.0 * centre.lift / (PI * 0.02), k_y, "k_y");
+    }
+
+    #[test]
     fn seed_anchor_points() {
+        let law = empm(None);
         // Four magnets at 0 A and 3 mm carry 285.4 kgf (seed 001 Table I).
-        let kgf = 4.0 * EMPM.force(0.0, 3e-3) / 9.80665;
+        let kgf = 4.0 * law.force(0.0, 3e-3) / 9.80665;
         assert!((kgf - 285.4).abs() < 0.1, "{kgf}");
         let corner = 280.0 * 9.80665 / 4.0;
-        assert!(
-            EMPM.force(4.0, 5e-3) > corner,
-            "+4 A at 5 mm lifts a corner"
-        );
-        assert!(EMPM.force(-4.0, 1e-3) < corner, "−4 A at 1 mm releases it");
+        assert!(law.force(4.0, 5e-3) > corner, "+4 A at 5 mm lifts a corner");
+        assert!(law.force(-4.0, 1e-3) < corner, "−4 A at 1 mm releases it");
     }
 
     #[test]
     fn equilibrium_current_inverts_the_law() {
-        let i0 = EMPM.equilibrium_current(686.7, 3e-3).unwrap();
-        assert!((EMPM.force(i0, 3e-3) - 686.7).abs() < 1e-9);
+        let law = empm(None);
+        let i0 = law.equilibrium_current(686.7, 3e-3).unwrap();
+        assert!((law.force(i0, 3e-3) - 686.7).abs() < 1e-9);
         let lin = ForceLaw::Linear {
             f0: 700.0,
             k_c: 2.5e5,
             k_i: 150.0,
             c0: 3e-3,
             i0: 0.0,
+            inductance: 0.0,
+            lateral_stiffness: 0.0,
         };
         let i1 = lin.equilibrium_current(650.0, 3.2e-3).unwrap();
         assert!((lin.force(i1, 3.2e-3) - 650.0).abs() < 1e-9);
@@ -178,8 +481,10 @@ mod tests {
 
     #[test]
     fn segments_sum_to_the_whole() {
-        let n = 3.0;
-        let part = EMPM.scaled(1.0 / n);
-        assert!((n * part.force(1.2, 2.7e-3) - EMPM.force(1.2, 2.7e-3)).abs() < 1e-10);
+        let law = empm(Some(0.02));
+        let whole = law.evaluate(1.2, 2.7e-3, 1e-3);
+        let part = whole.scaled(1.0 / 3.0);
+        assert!((3.0 * part.lift - whole.lift).abs() < 1e-10);
+        assert!((3.0 * part.flux_d_current - whole.flux_d_current).abs() < 1e-14);
     }
 }

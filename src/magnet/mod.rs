@@ -1,33 +1,20 @@
-//! Levitation magnets: pole-face segments, force laws and the coil current driver.
+//! Levitation magnets as a chain of parts: gap sensor → controller → coil → force law,
+//! each declaring its own states, inputs and parameters; the pole face is split into
+//! segments that each carry a share of the force law at their own gap.
 
+pub mod coil;
 pub mod gap;
 pub mod law;
+pub mod table;
 
 use nalgebra::Vector3;
 
+pub use coil::{Coil, CommandKind, CurrentDriver, VoltageCoil};
 pub use gap::GapFrame;
-pub use law::ForceLaw;
+pub use law::{ForceLaw, LawSample};
 
-use crate::control::PdController;
+use crate::control::Controller;
 use crate::multibody::BodyScratch;
-
-/// First-order current driver (seed 001 Eqs 4, 7): `di/dt = ω_c (i_ref − i)` with the
-/// command saturated to `±current_limit` by the controller.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CurrentDriver {
-    /// Cut-off angular frequency `ω_c` [rad/s]; reference default 500.
-    pub cutoff: f64,
-    /// Command limit [A]; reference default 10.
-    pub current_limit: f64,
-}
-
-impl CurrentDriver {
-    /// Current rate [A/s] for a command `current_ref` [A] and the coil current `current` [A].
-    #[inline]
-    pub fn current_rate(&self, current_ref: f64, current: f64) -> f64 {
-        self.cutoff * (current_ref - current)
-    }
-}
 
 /// A magnet on a body acting against a rail; its pole face is split into equal segments
 /// along its length, each carrying `1/N` of the force law at the segment centre.
@@ -49,14 +36,19 @@ pub struct Magnet {
     pub segment_points: Vec<Vector3<f64>>,
     /// Force law of the whole magnet.
     pub law: ForceLaw,
-    /// Force law of one segment (`law` scaled by `1/N`).
-    pub segment_law: ForceLaw,
-    /// Current driver.
-    pub driver: CurrentDriver,
+    /// Share of the law each segment carries (`1/N`).
+    pub segment_share: f64,
+    /// The coil and its driver.
+    pub coil: Coil,
     /// Gap controller (`None`: command zero).
-    pub controller: Option<PdController>,
-    /// Index of the coil current in the state vector.
-    pub current_index: usize,
+    pub controller: Option<Controller>,
+    /// Offset of the coil's states (the current) in the state vector.
+    pub coil_offset: usize,
+    /// Offset of the controller's own states (held outputs) in the state vector.
+    pub controller_offset: usize,
+    /// Whether the segments need their gap and lateral rates (back-EMF) and lateral
+    /// offsets (guidance), beyond gap and normal.
+    pub full_segments: bool,
 }
 
 impl Magnet {

@@ -6,15 +6,14 @@ use std::sync::Arc;
 
 use nalgebra::{Matrix3, SymmetricEigen, Vector3, Vector6};
 
-use super::spec::{ControllerSpec, ElementSpec, JointSpec, JointType, ModelSpec};
-use super::{guideway, Model};
-use crate::control::{PdController, PiecewiseLinear};
+use super::spec::{ElementSpec, JointSpec, JointType, ModelSpec};
+use super::{guideway, parts, Model};
 use crate::error::{check_finite, check_non_negative, check_positive, MaglevError, Result};
-use crate::magnet::{CurrentDriver, ForceLaw, Magnet};
+use crate::magnet::Magnet;
 use crate::multibody::joint::unit_quaternion;
 use crate::multibody::spatial::{rigid_inertia, Transform};
 use crate::multibody::{Body, ElementKind, ForceElement, GapStop, Joint, Marker, Tree};
-use crate::state::StateLayout;
+use crate::state::{StateAllocator, StateKind, StateLayout};
 
 pub(super) fn build(spec: &ModelSpec) -> Result<Model> {
     let gravity = finite_vector("gravity", &spec.gravity, "m/s²")?;
@@ -111,10 +110,10 @@ pub(super) fn build(spec: &ModelSpec) -> Result<Model> {
         rails.push(rail);
     }
 
-    let mut names = state_names(&tree);
+    let (mut names, mut kinds) = state_names(&tree);
     let x_offset = tree.nq + tree.nv;
+    let mut states = StateAllocator::new(x_offset);
     let mut magnets = Vec::with_capacity(spec.magnets.len());
-    let mut x0 = Vec::new();
     let mut element_names: HashMap<String, ()> = HashMap::new();
     for m in &spec.magnets {
         let path = format!("magnets[{}]", m.name);
@@ -133,26 +132,23 @@ pub(super) fn build(spec: &ModelSpec) -> Result<Model> {
                 "an integer >= 1",
             ));
         }
-        let law = force_law(&format!("{path}.law"), &m.law)?;
-        let driver = CurrentDriver {
-            cutoff: check_positive(&format!("{path}.driver.cutoff"), m.driver.cutoff, "rad/s")?,
-            current_limit: check_positive(
-                &format!("{path}.driver.current_limit"),
-                m.driver.current_limit,
-                "A",
-            )?,
-        };
+        let law = parts::force_law(&format!("{path}.law"), &m.law)?;
+        let coil = parts::coil(&path, m.driver.as_ref(), m.coil.as_ref())?;
         let controller = m
             .controller
             .as_ref()
-            .map(|c| controller(&format!("{path}.controller"), c))
+            .map(|c| parts::controller(&format!("{path}.controller"), c))
             .transpose()?;
-        x0.push(check_finite(
-            &format!("{path}.initial_current"),
-            m.initial_current,
-            "A",
-        )?);
-        names.push(format!("{}.current", m.name));
+        parts::check_chain(&path, &law, &coil, controller.as_ref())?;
+        let initial_current =
+            check_finite(&format!("{path}.initial_current"), m.initial_current, "A")?;
+        let coil_offset = states.allocate(coil.states(&m.name, initial_current));
+        let controller_offset = states.allocate(
+            controller
+                .as_ref()
+                .map(|c| c.states(&m.name))
+                .unwrap_or_default(),
+        );
         let (sensor_body, sensor_point) = match &m.sensor {
             Some(sensor) => (
                 lookup(
@@ -171,6 +167,7 @@ pub(super) fn build(spec: &ModelSpec) -> Result<Model> {
                 "the rail is carried by the magnet's own body",
             ));
         }
+        let full_segments = coil.needs_flux() || law.has_lateral();
         magnets.push(Magnet {
             name: m.name.clone(),
             body,
@@ -180,11 +177,19 @@ pub(super) fn build(spec: &ModelSpec) -> Result<Model> {
             sensor_point,
             segment_points: Magnet::segment_centres(&centre, &axis, length, m.n_segments),
             law,
-            segment_law: law.scaled(1.0 / m.n_segments as f64),
-            driver,
+            segment_share: 1.0 / m.n_segments as f64,
+            coil,
             controller,
-            current_index: x_offset + magnets.len(),
+            coil_offset,
+            controller_offset,
+            full_segments,
         });
+    }
+    let mut x0 = Vec::with_capacity(states.decls.len());
+    for d in &states.decls {
+        names.push(d.name.clone());
+        kinds.push(d.kind);
+        x0.push(d.initial);
     }
 
     let mut stops = Vec::with_capacity(spec.stops.len());
@@ -274,11 +279,13 @@ pub(super) fn build(spec: &ModelSpec) -> Result<Model> {
     breakpoints.sort_by(f64::total_cmp);
     breakpoints.dedup();
 
+    let sample_periods = parts::sample_periods(&magnets);
     let layout = StateLayout {
         nq: tree.nq,
         nv: tree.nv,
         nx: x0.len(),
         names,
+        kinds,
     };
     // The spec gives velocities relative to the parent; bodies under a track frame carry
     // absolute ones.
@@ -296,6 +303,7 @@ pub(super) fn build(spec: &ModelSpec) -> Result<Model> {
         layout,
         initial_state,
         breakpoints,
+        sample_periods,
     };
     check_initial_gaps(&model)?;
     Ok(model)
@@ -498,113 +506,43 @@ fn joint_initial(path: &str, joint: &Joint, j: &JointSpec) -> Result<(Vec<f64>, 
     Ok((q, v))
 }
 
-/// Checks every coefficient of a force law.
-fn force_law(path: &str, law: &ForceLaw) -> Result<ForceLaw> {
-    Ok(match *law {
-        ForceLaw::EmPm { k, i_pm, c_pm } => ForceLaw::EmPm {
-            k: check_positive(&format!("{path}.k"), k, "N·m²/A²")?,
-            i_pm: check_finite(&format!("{path}.i_pm"), i_pm, "A")?,
-            c_pm: check_non_negative(&format!("{path}.c_pm"), c_pm, "m")?,
-        },
-        ForceLaw::Linear {
-            f0,
-            k_c,
-            k_i,
-            c0,
-            i0,
-        } => ForceLaw::Linear {
-            f0: check_finite(&format!("{path}.f0"), f0, "N")?,
-            k_c: check_finite(&format!("{path}.k_c"), k_c, "N/m")?,
-            k_i: check_finite(&format!("{path}.k_i"), k_i, "N/A")?,
-            c0: check_finite(&format!("{path}.c0"), c0, "m")?,
-            i0: check_finite(&format!("{path}.i0"), i0, "A")?,
-        },
-    })
-}
-
-fn controller(path: &str, c: &ControllerSpec) -> Result<PdController> {
-    let ControllerSpec::Pd {
-        k_p,
-        k_d,
-        i_bias,
-        on_time,
-        off_time,
-        reference,
-    } = c;
-    let on_time = check_finite(&format!("{path}.on_time"), *on_time, "s")?;
-    let off_time = match off_time {
-        Some(t) => {
-            check_finite(&format!("{path}.off_time"), *t, "s")?;
-            if *t <= on_time {
-                return Err(MaglevError::parameter(
-                    format!("{path}.off_time"),
-                    t,
-                    format!("> on_time = {on_time} s"),
-                ));
-            }
-            *t
-        }
-        None => f64::INFINITY,
-    };
-    let (times, values) = (&reference.times, &reference.values);
-    if times.is_empty() || times.len() != values.len() {
-        return Err(MaglevError::parameter(
-            format!("{path}.reference"),
-            format!("{} times and {} values", times.len(), values.len()),
-            "at least one knot, as many times as values",
-        ));
-    }
-    for (k, (t, v)) in times.iter().zip(values).enumerate() {
-        check_finite(&format!("{path}.reference.times[{k}]"), *t, "s")?;
-        check_finite(&format!("{path}.reference.values[{k}]"), *v, "m")?;
-        if k > 0 && *t <= times[k - 1] {
-            return Err(MaglevError::parameter(
-                format!("{path}.reference.times[{k}]"),
-                t,
-                format!(
-                    "> the previous knot time {} s (strictly increasing)",
-                    times[k - 1]
-                ),
-            ));
-        }
-    }
-    Ok(PdController {
-        k_p: check_finite(&format!("{path}.k_p"), *k_p, "A/m")?,
-        k_d: check_finite(&format!("{path}.k_d"), *k_d, "A·s/m")?,
-        i_bias: check_finite(&format!("{path}.i_bias"), *i_bias, "A")?,
-        on_time,
-        off_time,
-        reference: PiecewiseLinear::new(times.clone(), values.clone()),
-    })
-}
-
-fn state_names(tree: &Tree) -> Vec<String> {
+fn state_names(tree: &Tree) -> (Vec<String>, Vec<StateKind>) {
+    use StateKind::{Angle, AngularVelocity, Length, Velocity};
     let mut q = Vec::new();
     let mut v = Vec::new();
     for b in &tree.bodies {
         let n = &b.name;
+        let put = |list: &mut Vec<(String, StateKind)>, c: &str, kind| {
+            list.push((format!("{n}.{c}"), kind));
+        };
         match b.joint {
             Joint::Free => {
-                for c in ["x", "y", "z", "qw", "qx", "qy", "qz"] {
-                    q.push(format!("{n}.{c}"));
+                for c in ["x", "y", "z"] {
+                    put(&mut q, c, Length);
                 }
-                for c in ["wx", "wy", "wz", "vx", "vy", "vz"] {
-                    v.push(format!("{n}.{c}"));
+                for c in ["qw", "qx", "qy", "qz"] {
+                    put(&mut q, c, Angle);
+                }
+                for c in ["wx", "wy", "wz"] {
+                    put(&mut v, c, AngularVelocity);
+                }
+                for c in ["vx", "vy", "vz"] {
+                    put(&mut v, c, Velocity);
                 }
             }
             Joint::Fixed | Joint::Track(_) => {}
             Joint::Prismatic { .. } => {
-                q.push(format!("{n}.s"));
-                v.push(format!("{n}.s_rate"));
+                put(&mut q, "s", Length);
+                put(&mut v, "s_rate", Velocity);
             }
             Joint::Revolute { .. } => {
-                q.push(format!("{n}.angle"));
-                v.push(format!("{n}.angle_rate"));
+                put(&mut q, "angle", Angle);
+                put(&mut v, "angle_rate", AngularVelocity);
             }
         }
     }
     q.extend(v);
-    q
+    q.into_iter().unzip()
 }
 
 /// Rejects an initial pose that puts a magnet segment at or beyond its force law's

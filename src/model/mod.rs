@@ -2,8 +2,10 @@
 
 mod build;
 mod guideway;
+mod parts;
 pub mod spec;
 
+pub use parts::force_law as law_from_spec;
 pub use spec::ModelSpec;
 
 use crate::error::{MaglevError, Result};
@@ -32,6 +34,7 @@ pub struct Model {
     pub layout: StateLayout,
     initial_state: Vec<f64>,
     breakpoints: Vec<f64>,
+    sample_periods: Vec<f64>,
 }
 
 impl Model {
@@ -60,6 +63,21 @@ impl Model {
     /// Times [s] at which some input switches or kinks (controllers, references), sorted.
     pub fn breakpoints(&self) -> &[f64] {
         &self.breakpoints
+    }
+
+    /// The distinct sample periods [s] of the model's sampled controllers, ascending (empty:
+    /// none). Every multiple of each is a sample instant the integrators land on.
+    pub fn sample_periods(&self) -> &[f64] {
+        &self.sample_periods
+    }
+
+    /// The first sample instant strictly after `t` [s], or `+∞` without sampled parts.
+    pub fn next_sample_after(&self, t: f64) -> f64 {
+        self.magnets
+            .iter()
+            .filter_map(|m| m.controller.as_ref()?.sampling.as_ref())
+            .map(|s| s.next_after(t))
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// A workspace sized for this model.

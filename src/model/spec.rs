@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::guideway::alignment::Section;
-use crate::magnet::ForceLaw;
+use crate::magnet::law::ForceLawSpec;
 
 fn default_gravity() -> [f64; 3] {
     [0.0, 0.0, -9.80665]
@@ -372,12 +372,33 @@ pub struct ReferenceSpec {
     pub values: Vec<f64>,
 }
 
+/// Digital timing of a controller: samples at `t = k·period`, zero-order hold.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SamplingSpec {
+    /// Sample period [s], > 0.
+    pub period: f64,
+    /// Whether the output computed at a sample applies one sample later (a one-sample
+    /// computational delay); default false.
+    #[serde(default)]
+    pub delay: bool,
+    /// Gap sensor white-noise standard deviation [m], ≥ 0; default 0.
+    #[serde(default)]
+    pub noise_std: f64,
+    /// Gap quantisation step [m], ≥ 0 (0: none); default 0.
+    #[serde(default)]
+    pub quantum: f64,
+    /// Noise seed; default 0.
+    #[serde(default)]
+    pub seed: u64,
+}
+
 /// Gap controller of one magnet.
 #[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(tag = "type", rename_all = "lowercase", deny_unknown_fields)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ControllerSpec {
-    /// PD on the sensor gap: `i_ref = clip(i_bias + k_p (c − c_ref(t)) + k_d ċ, ±limit)` while on,
-    /// `0` while off.
+    /// PD on the sensor gap, a current command:
+    /// `i_ref = clip(i_bias + k_p (c − c_ref(t)) + k_d ċ, ±limit)` while on, `0` while off.
     Pd {
         /// Proportional gain [A/m].
         k_p: f64,
@@ -393,6 +414,35 @@ pub enum ControllerSpec {
         off_time: Option<f64>,
         /// Gap reference.
         reference: ReferenceSpec,
+        /// Digital timing; default none (continuous).
+        #[serde(default)]
+        sampling: Option<SamplingSpec>,
+    },
+    /// State feedback, a voltage command:
+    /// `u = u_bias − k_gap (c − c_ref(t)) − k_gap_rate ċ − k_current (i − i_bias)` while
+    /// on, `0` while off.
+    StateFeedback {
+        /// Gain on the gap error [V/m].
+        k_gap: f64,
+        /// Gain on the gap rate [V·s/m].
+        k_gap_rate: f64,
+        /// Gain on the current error [V/A].
+        k_current: f64,
+        /// Bias voltage [V].
+        u_bias: f64,
+        /// Bias current [A].
+        i_bias: f64,
+        /// Time the controller switches on [s]; default 0.
+        #[serde(default)]
+        on_time: f64,
+        /// Time the controller switches off [s]; default never.
+        #[serde(default)]
+        off_time: Option<f64>,
+        /// Gap reference.
+        reference: ReferenceSpec,
+        /// Digital timing; default none (continuous).
+        #[serde(default)]
+        sampling: Option<SamplingSpec>,
     },
 }
 
@@ -404,6 +454,34 @@ pub struct DriverSpec {
     pub cutoff: f64,
     /// Command limit `±i_max` [A], > 0.
     pub current_limit: f64,
+}
+
+/// The coil of a magnet and what drives it.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum CoilSpec {
+    /// An ideal current driver (a first-order lag).
+    Current {
+        /// Cut-off angular frequency `ω_c` [rad/s], > 0.
+        cutoff: f64,
+        /// Command limit `±i_max` [A], > 0.
+        current_limit: f64,
+    },
+    /// A voltage-driven coil behind a chopper; its inductance and back-EMF come from the
+    /// force law's flux linkage.
+    Voltage {
+        /// Resistance [Ω], > 0.
+        resistance: f64,
+        /// Supply voltage [V], > 0.
+        supply_voltage: f64,
+        /// Current limit [A], > 0; default none.
+        #[serde(default)]
+        current_limit: Option<f64>,
+        /// Inner current-loop gain [V/A], > 0, for a current-commanding controller; default
+        /// none.
+        #[serde(default)]
+        current_loop_gain: Option<f64>,
+    },
 }
 
 /// A levitation magnet mounted on a body, acting against a rail.
@@ -431,9 +509,14 @@ pub struct MagnetSpec {
     #[serde(default = "default_segments")]
     pub n_segments: usize,
     /// Force law of the whole magnet (each segment carries 1/N of it).
-    pub law: ForceLaw,
-    /// Current driver.
-    pub driver: DriverSpec,
+    pub law: ForceLawSpec,
+    /// Current driver (the older form of `coil: {"type": "current", …}`); give one of
+    /// `driver` and `coil`.
+    #[serde(default)]
+    pub driver: Option<DriverSpec>,
+    /// The coil and its driver; give one of `driver` and `coil`.
+    #[serde(default)]
+    pub coil: Option<CoilSpec>,
     /// Gap controller; `None` leaves the command at zero.
     #[serde(default)]
     pub controller: Option<ControllerSpec>,

@@ -3,6 +3,7 @@
 
 mod alignment;
 mod errors;
+mod law;
 
 use std::sync::Arc;
 
@@ -43,6 +44,19 @@ impl PyModel {
     #[getter]
     fn state_names(&self) -> Vec<String> {
         self.inner.layout.names.clone()
+    }
+
+    /// Kind of every state entry (`length`, `angle`, `velocity`, `angular_velocity`,
+    /// `current`, `flux_linkage`, `modal`, `held`, `other`).
+    #[getter]
+    fn state_kinds(&self) -> Vec<&'static str> {
+        self.inner.layout.kinds.iter().map(|k| k.as_str()).collect()
+    }
+
+    /// Distinct sample periods [s] of the sampled controllers (empty: all continuous).
+    #[getter]
+    fn sample_periods(&self) -> Vec<f64> {
+        self.inner.sample_periods().to_vec()
     }
 
     /// Body names in state order.
@@ -207,7 +221,10 @@ fn output_dict<'py>(
     put2("gap_rate", out.gap_rate, nm)?;
     put2("current", out.current, nm)?;
     put2("current_ref", out.current_ref, nm)?;
+    put2("voltage", out.voltage, nm)?;
     put2("force", out.force, nm)?;
+    put2("guidance_force", out.guidance_force, nm)?;
+    put2("lateral", out.lateral, nm)?;
     put2("stop_force", out.stop_force, ns)?;
     d.set_item(
         "element_force",
@@ -243,6 +260,7 @@ fn output_dict<'py>(
 fn _maglev(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyModel>()?;
     m.add_class::<alignment::PyAlignment>()?;
+    m.add_class::<law::PyForceLaw>()?;
     errors::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

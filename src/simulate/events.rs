@@ -32,6 +32,9 @@ pub enum EventKind {
     Unstable,
     /// The step limit was reached; the run stops.
     StepLimit,
+    /// A magnet's force-table lookup left the table on some axis and was clamped to its
+    /// edge (the element names the magnet and the axis, e.g. `front_left.gap`).
+    TableRange,
 }
 
 impl EventKind {
@@ -48,6 +51,7 @@ impl EventKind {
             EventKind::Collision => "collision",
             EventKind::Unstable => "unstable",
             EventKind::StepLimit => "step_limit",
+            EventKind::TableRange => "table_range",
         }
     }
 
@@ -86,6 +90,8 @@ pub(crate) struct EventMonitor {
     gap_stops: Vec<Tracked>,
     /// Indices of the end-stop elements and their tracked state.
     end_stops: Vec<(usize, Tracked)>,
+    /// Each magnet's table axes clamped at the last check.
+    table_clamped: Vec<u8>,
     events: Vec<Event>,
 }
 
@@ -116,10 +122,37 @@ impl EventMonitor {
                 )
             })
             .collect();
-        Self {
+        let mut monitor = Self {
             gap_stops,
             end_stops,
+            table_clamped: vec![0; ws.magnets.len()],
             events: Vec::new(),
+        };
+        monitor.check_table_range(model, 0.0, ws);
+        monitor
+    }
+
+    /// Reports each table axis a magnet's lookup newly left (clamped at the edge).
+    fn check_table_range(&mut self, model: &Model, t: f64, ws: &Workspace) {
+        for ((m, out), last) in model
+            .magnets
+            .iter()
+            .zip(&ws.magnets)
+            .zip(self.table_clamped.iter_mut())
+        {
+            let fresh = out.table_clamped & !*last;
+            if fresh != 0 {
+                for (bit, axis) in [(1u8, "current"), (2, "gap"), (4, "lateral")] {
+                    if fresh & bit != 0 {
+                        self.events.push(Event {
+                            time: t,
+                            kind: EventKind::TableRange,
+                            element: format!("{}.{axis}", m.name),
+                        });
+                    }
+                }
+            }
+            *last = out.table_clamped;
         }
     }
 
@@ -237,6 +270,7 @@ impl EventMonitor {
             );
             *tracked = after;
         }
+        self.check_table_range(model, t1, ws);
         for (m, out) in model.magnets.iter().zip(&ws.magnets) {
             if !out.on_rail {
                 self.push(t1, EventKind::EndOfGuideway, &m.name);

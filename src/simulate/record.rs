@@ -21,10 +21,16 @@ pub struct SimOutput {
     pub gap_rate: Vec<f64>,
     /// Coil current [A], `(n, n_magnets)`.
     pub current: Vec<f64>,
-    /// Current command [A], `(n, n_magnets)`.
+    /// Controller command [A, or V for a voltage command], `(n, n_magnets)`.
     pub current_ref: Vec<f64>,
+    /// Voltage applied to each coil [V] (0 for ideal current drivers), `(n, n_magnets)`.
+    pub voltage: Vec<f64>,
     /// Total magnet attraction force [N], `(n, n_magnets)`.
     pub force: Vec<f64>,
+    /// Total magnet guidance force along its lateral axis [N], `(n, n_magnets)`.
+    pub guidance_force: Vec<f64>,
+    /// Sensor lateral offset from the rail's centre line [m], `(n, n_magnets)`.
+    pub lateral: Vec<f64>,
     /// Stop force along the gap normal [N], `(n, n_stops)`.
     pub stop_force: Vec<f64>,
     /// Force element world force on marker `i` [N], `(n, n_elements, 3)`.
@@ -81,7 +87,10 @@ impl Recorder {
             gap_rate: Vec::with_capacity(n * nm),
             current: Vec::with_capacity(n * nm),
             current_ref: Vec::with_capacity(n * nm),
+            voltage: Vec::with_capacity(n * nm),
             force: Vec::with_capacity(n * nm),
+            guidance_force: Vec::with_capacity(n * nm),
+            lateral: Vec::with_capacity(n * nm),
             stop_force: Vec::with_capacity(n * ns),
             element_force: Vec::with_capacity(n * ne * 3),
             element_moment: Vec::with_capacity(n * ne * 3),
@@ -116,12 +125,15 @@ impl Recorder {
         let o = &mut self.out;
         o.t.push(t);
         o.state.extend_from_slice(y);
-        for (m, s) in model.magnets.iter().zip(&ws.magnets) {
+        for s in &ws.magnets {
             o.gap.push(s.gap);
             o.gap_rate.push(s.gap_rate);
-            o.current.push(y[m.current_index]);
+            o.current.push(s.current);
             o.current_ref.push(s.current_ref);
+            o.voltage.push(s.voltage);
             o.force.push(s.force);
+            o.guidance_force.push(s.guidance_force);
+            o.lateral.push(s.lateral);
         }
         o.stop_force.extend(ws.stops.iter().map(|s| s.force));
         for e in &ws.elements {

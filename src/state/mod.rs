@@ -1,13 +1,102 @@
 //! The flat state vector's layout and the per-run scratch [`Workspace`].
 //!
-//! State `y = [q | v | x]`: joint coordinates, joint velocities, then the force elements'
-//! own states (one coil current per magnet). Names for every entry are in
-//! [`StateLayout::names`].
+//! State `y = [q | v | x]`: joint coordinates, joint velocities, then the parts' own
+//! states (coil currents, a sampled controller's held outputs, …), each declared by its
+//! part as a [`StateDecl`] and given its place at build time. Names and kinds of every
+//! entry are in [`StateLayout::names`] and [`StateLayout::kinds`].
 
 use nalgebra::Vector3;
 
 use crate::model::Model;
 use crate::multibody::{BodyScratch, Contact, ElementOutput, MarkerState};
+
+/// What a state entry measures (its unit), for tolerances and for the Python views.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StateKind {
+    /// A position [m].
+    Length,
+    /// An angle or a quaternion component [rad or 1].
+    Angle,
+    /// A linear velocity [m/s].
+    Velocity,
+    /// An angular velocity [rad/s].
+    AngularVelocity,
+    /// A coil current [A].
+    Current,
+    /// A flux linkage [Wb].
+    FluxLinkage,
+    /// A modal coordinate [m].
+    Modal,
+    /// A discrete (held) value updated only at sample instants; its rate is zero.
+    Held,
+    /// Any other continuous state of a part.
+    Other,
+}
+
+impl StateKind {
+    /// Stable lower-case name (used by the Python layer).
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            StateKind::Length => "length",
+            StateKind::Angle => "angle",
+            StateKind::Velocity => "velocity",
+            StateKind::AngularVelocity => "angular_velocity",
+            StateKind::Current => "current",
+            StateKind::FluxLinkage => "flux_linkage",
+            StateKind::Modal => "modal",
+            StateKind::Held => "held",
+            StateKind::Other => "other",
+        }
+    }
+}
+
+/// One state a part declares at build time: its name, kind and initial value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StateDecl {
+    /// Full name, e.g. `front_left.current`.
+    pub name: String,
+    /// What it measures.
+    pub kind: StateKind,
+    /// Initial value [its unit].
+    pub initial: f64,
+}
+
+impl StateDecl {
+    /// A declaration.
+    pub fn new(name: String, kind: StateKind, initial: f64) -> Self {
+        Self {
+            name,
+            kind,
+            initial,
+        }
+    }
+}
+
+/// Collects the parts' state declarations into the element block `x` of the state and
+/// hands each part the offset of its first state.
+#[derive(Debug, Clone, Default)]
+pub struct StateAllocator {
+    offset: usize,
+    /// Declarations in state order.
+    pub decls: Vec<StateDecl>,
+}
+
+impl StateAllocator {
+    /// An allocator whose first state sits at `offset` (after `q` and `v`).
+    pub fn new(offset: usize) -> Self {
+        Self {
+            offset,
+            decls: Vec::new(),
+        }
+    }
+
+    /// Appends a part's states; returns the offset of its first one in `y`.
+    pub fn allocate(&mut self, decls: Vec<StateDecl>) -> usize {
+        let at = self.offset + self.decls.len();
+        self.decls.extend(decls);
+        at
+    }
+}
 
 /// Offsets and names of the state vector.
 #[derive(Debug, Clone, Default)]
@@ -20,6 +109,8 @@ pub struct StateLayout {
     pub nx: usize,
     /// Name of every entry, e.g. `car.z`, `car.qw`, `car.vz`, `front_left.current`.
     pub names: Vec<String>,
+    /// Kind of every entry.
+    pub kinds: Vec<StateKind>,
 }
 
 impl StateLayout {
@@ -46,10 +137,20 @@ pub struct MagnetScratch {
     pub gap: f64,
     /// Sensor gap rate [m/s].
     pub gap_rate: f64,
-    /// Current command [A].
+    /// Controller command acting now [A for a current command, V for a voltage one].
     pub current_ref: f64,
-    /// Total attraction force [N].
+    /// Coil current [A].
+    pub current: f64,
+    /// Voltage applied to the coil [V] (0 with an ideal current driver).
+    pub voltage: f64,
+    /// Total attraction (lift) force [N].
     pub force: f64,
+    /// Total guidance force along the magnet's lateral axis [N].
+    pub guidance_force: f64,
+    /// Sensor lateral offset from the rail's centre line [m].
+    pub lateral: f64,
+    /// Table axes clamped at any segment (bits: 1 current, 2 gap, 4 lateral).
+    pub table_clamped: u8,
     /// Smallest segment gap [m].
     pub min_segment_gap: f64,
     /// Whether every segment lies over the rail (profiles and alignment).
