@@ -259,8 +259,12 @@ impl ForceTable {
                         .map(|g| grid.odd_at_zero(g))
                         .transpose()?;
                     let knots = lateral.knots();
-                    let extended: Vec<f64> =
-                        knots[1..].iter().rev().map(|&y| -y).chain(knots.iter().copied()).collect();
+                    let extended: Vec<f64> = knots[1..]
+                        .iter()
+                        .rev()
+                        .map(|&y| -y)
+                        .chain(knots.iter().copied())
+                        .collect();
                     (
                         Axis::new(&name("lateral"), "m", &extended)?,
                         grid.mirror(&spec.lift, 1.0),
