@@ -426,8 +426,9 @@ def from_spec(spec: dict, t_end: float = 10.0) -> Params:
         c = m["controller"]
         if c is None or c["type"] != "pd":
             raise ValueError("every magnet must have a PD controller")
-        ctl["cutoff"].append(m["driver"]["cutoff"])
-        ctl["limit"].append(m["driver"]["current_limit"])
+        coil = m.get("coil") or m["driver"]
+        ctl["cutoff"].append(coil["cutoff"])
+        ctl["limit"].append(coil["current_limit"])
         ctl["k_p"].append(c["k_p"])
         ctl["k_d"].append(c["k_d"])
         ctl["i_bias"].append(c["i_bias"])

@@ -21,7 +21,16 @@ from maglev.linear import (
     equilibrium,
     linearise,
 )
-from maglev.magnet import CurrentDriver, EmPmLaw, LinearLaw, PdController
+from maglev.magnet import (
+    CurrentDriver,
+    EmPmLaw,
+    LawEvaluation,
+    LinearLaw,
+    PdController,
+    Sampling,
+    StateFeedbackController,
+    VoltageCoil,
+)
 from maglev.model import (
     AirSpring,
     Body,
@@ -45,6 +54,7 @@ from maglev.model import (
 )
 from maglev.result import Event, Result
 from maglev.simulation import simulate
+from maglev.tables import ForceTable
 
 __all__ = [
     "AirSpring",
@@ -57,6 +67,11 @@ __all__ = [
     "EquilibriumError",
     "Event",
     "ExternalForce",
+    "ForceTable",
+    "LawEvaluation",
+    "Sampling",
+    "StateFeedbackController",
+    "VoltageCoil",
     "FixedJoint",
     "FreeJoint",
     "GapStop",

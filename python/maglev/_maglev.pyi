@@ -38,6 +38,16 @@ class Model:
         """Name of each state entry, e.g. ``conveyor.z``, ``front_left.current``."""
 
     @property
+    def state_kinds(self) -> list[str]:
+        """Kind of each state entry: ``length``, ``angle``, ``velocity``,
+        ``angular_velocity``, ``current``, ``flux_linkage``, ``modal``, ``held`` (a sampled
+        controller's held output, updated only at sample instants) or ``other``."""
+
+    @property
+    def sample_periods(self) -> list[float]:
+        """Distinct sample periods [s] of the sampled controllers (empty: continuous)."""
+
+    @property
     def body_names(self) -> list[str]: ...
     @property
     def magnet_names(self) -> list[str]: ...
@@ -115,3 +125,29 @@ class Alignment:
     ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """Track frames at each ``s`` [m]: origins (n, 3) [m] on the centre line and
         rotations (n, 3, 3) track → world, ``Rz(ψ)·Rx(φ)``."""
+
+class ForceLawCore:
+    """A force law built by the core from its JSON spec (``{"type": "empm" | "linear" |
+    "table", …}``); the implementation the time loop runs."""
+
+    def __init__(self, spec: str) -> None:
+        """Raises InvalidParameterError naming the offending coefficient or table entry."""
+
+    def evaluate(
+        self,
+        current: npt.NDArray[np.float64],
+        gap: npt.NDArray[np.float64],
+        lateral: npt.NDArray[np.float64],
+    ) -> dict[str, npt.NDArray[Any]]:
+        """Equal-length arrays of current [A], gap [m], lateral offset [m] → ``lift``,
+        ``guidance`` [N], ``flux_linkage`` [Wb], their partials ``*_d_current``,
+        ``*_d_gap``, ``*_d_lateral``, and ``clamped`` (uint8 bits: 1 current, 2 gap,
+        4 lateral)."""
+
+    def equilibrium_current(self, force: float, gap: float) -> float | None:
+        """Current [A] giving ``force`` [N] at ``gap`` [m], or None."""
+
+    @property
+    def has_flux(self) -> bool: ...
+    @property
+    def has_lateral(self) -> bool: ...

@@ -1,27 +1,161 @@
-"""Magnet force laws, current drivers and gap controllers: the Python side of the spec.
+"""Magnet parts as the model spec names them: force laws, coils and gap controllers.
 
-The same laws are evaluated in the Rust core inside the time loop; these Python versions
-serve controller design (equilibrium, linearisation) and the spec the core reads. SI units
-throughout (A, m, N). Sign conventions: attraction F > 0, ``k_c = −∂F/∂c > 0``,
-``k_i = ∂F/∂i > 0``.
+The laws are evaluated by the Rust core (``maglev._maglev.ForceLawCore``), the same code
+that runs inside the time loop; these classes hold the parameters, validate them, and give
+controller design (equilibrium, linearisation) the core's values and partials. SI units
+throughout (A, m, N, V, Ω, H, Wb). Sign conventions: attraction F > 0,
+``k_c = −∂F/∂c > 0``, ``k_i = ∂F/∂i > 0``; guidance is the force along the rail's lateral
+axis (+ left), restoring.
 """
 
 from __future__ import annotations
 
-import math
+import json
 from dataclasses import dataclass
+from functools import cached_property
 
+import numpy as np
+
+from maglev._maglev import ForceLawCore, InvalidParameterError
 from maglev._validate import finite, non_negative, positive
 from maglev.control import Reference
 
+#: Names of the arrays :meth:`LawEvaluation` holds, as the core returns them.
+_LAW_FIELDS = (
+    "lift",
+    "lift_d_current",
+    "lift_d_gap",
+    "lift_d_lateral",
+    "guidance",
+    "guidance_d_current",
+    "guidance_d_gap",
+    "guidance_d_lateral",
+    "flux_linkage",
+    "flux_linkage_d_current",
+    "flux_linkage_d_gap",
+    "flux_linkage_d_lateral",
+)
+
 
 @dataclass(frozen=True)
-class EmPmLaw:
+class LawEvaluation:
+    """A force law evaluated on broadcast arrays of current, gap and lateral offset.
+
+    Attributes
+    ----------
+    lift, guidance : numpy.ndarray
+        Lift (attraction) [N] and guidance (lateral, along +y) force [N].
+    flux_linkage : numpy.ndarray
+        Coil flux linkage [Wb] (0 where the law has none).
+    lift_d_current, lift_d_gap, lift_d_lateral, … : numpy.ndarray
+        First partial derivatives [N/A, N/m, N/m; Wb/A = H, Wb/m].
+    clamped : numpy.ndarray of uint8
+        Table axes clamped at their edge (bits 1 current, 2 gap, 4 lateral); 0 for analytic
+        laws.
+    """
+
+    lift: np.ndarray
+    lift_d_current: np.ndarray
+    lift_d_gap: np.ndarray
+    lift_d_lateral: np.ndarray
+    guidance: np.ndarray
+    guidance_d_current: np.ndarray
+    guidance_d_gap: np.ndarray
+    guidance_d_lateral: np.ndarray
+    flux_linkage: np.ndarray
+    flux_linkage_d_current: np.ndarray
+    flux_linkage_d_gap: np.ndarray
+    flux_linkage_d_lateral: np.ndarray
+    clamped: np.ndarray
+
+    @property
+    def out_of_range(self) -> np.ndarray:
+        """Where any table axis was clamped (bool)."""
+        return self.clamped != 0
+
+
+def _scalar_or_array(a: np.ndarray, scalar: bool):
+    return float(a.reshape(())) if scalar else a
+
+
+class _CoreLaw:
+    """What every law shares: evaluation through the core's implementation."""
+
+    def spec(self) -> dict:  # pragma: no cover - every law overrides it
+        raise NotImplementedError
+
+    @cached_property
+    def _core(self) -> ForceLawCore:
+        return ForceLawCore(json.dumps(self.spec()))
+
+    def evaluate(self, current, gap, lateral=0.0) -> LawEvaluation:
+        """Lift, guidance, flux linkage and all first partials at ``current`` [A], ``gap``
+        [m] and lateral offset ``lateral`` [m] (NumPy broadcasting), from the core."""
+        i, c, y = np.broadcast_arrays(
+            np.asarray(current, dtype=float),
+            np.asarray(gap, dtype=float),
+            np.asarray(lateral, dtype=float),
+        )
+        shape = i.shape
+        raw = self._core.evaluate(
+            np.ascontiguousarray(i.ravel()),
+            np.ascontiguousarray(c.ravel()),
+            np.ascontiguousarray(y.ravel()),
+        )
+        values = {k: np.asarray(raw[k]).reshape(shape) for k in (*_LAW_FIELDS, "clamped")}
+        return LawEvaluation(**values)
+
+    def force(self, current, gap, lateral=0.0):
+        """Attraction (lift) force [N] at ``current`` [A], ``gap`` [m] and ``lateral`` [m]
+        (NumPy broadcasting; a float for scalar inputs)."""
+        scalar = all(np.ndim(v) == 0 for v in (current, gap, lateral))
+        return _scalar_or_array(self.evaluate(current, gap, lateral).lift, scalar)
+
+    def gains(self, current: float, gap: float) -> tuple[float, float, float]:
+        """``(F, k_c, k_i)`` [N, N/m, N/A] at the operating point (seed 001 Eq 5)."""
+        e = self.evaluate(current, gap)
+        return float(e.lift), float(-e.lift_d_gap), float(e.lift_d_current)
+
+    def equilibrium_current(self, force: float, gap: float) -> float:
+        """Current [A] that produces ``force`` [N] at ``gap`` [m] and no lateral offset."""
+        i = self._core.equilibrium_current(float(force), float(gap))
+        if i is None:
+            raise ValueError(
+                f"no current of {type(self).__name__} gives {force} N at gap = {gap} m "
+                "(outside the law's range)"
+            )
+        return i
+
+    def linearised(self, current: float, gap: float) -> LinearLaw:
+        """The tangent law at ``(current, gap)`` and no lateral offset: force, gains,
+        incremental inductance ∂ψ/∂i and lateral stiffness −∂F_y/∂y from the core."""
+        e = self.evaluate(current, gap)
+        return LinearLaw(
+            f0=float(e.lift),
+            k_c=float(-e.lift_d_gap),
+            k_i=float(e.lift_d_current),
+            c0=float(gap),
+            i0=float(current),
+            inductance=max(float(e.flux_linkage_d_current), 0.0),
+            lateral_stiffness=max(float(-e.guidance_d_lateral), 0.0),
+        )
+
+    @property
+    def has_flux(self) -> bool:
+        """Whether the law has a flux linkage (a voltage coil needs one)."""
+        return bool(self._core.has_flux)
+
+
+@dataclass(frozen=True)
+class EmPmLaw(_CoreLaw):
     """EM-PM hybrid magnet, seed 001 Eq 1: ``F = k (i + i_pm)² / (c + c_pm)²``.
 
     ``k = 2 A μ0 N²`` in the seed's notation. Valid for ``c + c_pm > 0``. For
     ``i < −i_pm`` the electromagnet overpowers the permanent magnet and the force rises
-    again (the law is even in ``i + i_pm``).
+    again (the law is even in ``i + i_pm``). The flux linkage is that of the co-energy
+    ``W′ = k (i + i_pm)² / (c + c_pm)``, ``ψ = 2 k (i + i_pm)/(c + c_pm) + L_σ i``. With a
+    ``pole_width`` the law has the lateral correction of ``docs/magnetics.md`` (guidance
+    from the same co-energy).
 
     Attributes
     ----------
@@ -31,26 +165,25 @@ class EmPmLaw:
         Permanent-magnet bias current [A]; reference 9.1.
     c_pm : float
         Permanent-magnet bias gap [m] (≥ 0); reference 2.4e-3.
+    pole_width : float or None
+        Pole width [m] of the lateral correction; default None (no guidance).
+    leakage_inductance : float
+        Gap-independent leakage inductance [H] (≥ 0); default 0.
     """
 
     k: float = 2.4639e-4
     i_pm: float = 9.1
     c_pm: float = 2.4e-3
+    pole_width: float | None = None
+    leakage_inductance: float = 0.0
 
     def __post_init__(self) -> None:
         positive("k", self.k, "N·m²/A²")
         finite("i_pm", self.i_pm, "A")
         non_negative("c_pm", self.c_pm, "m")
-
-    def force(self, current, gap):
-        """Attraction force [N] at ``current`` [A] and ``gap`` [m] (NumPy broadcasting)."""
-        return self.k * (current + self.i_pm) ** 2 / (gap + self.c_pm) ** 2
-
-    def gains(self, current: float, gap: float) -> tuple[float, float, float]:
-        """``(F, k_c, k_i)`` [N, N/m, N/A] at the operating point (seed 001 Eq 5)."""
-        f = self.force(current, gap)
-        b = gap + self.c_pm
-        return f, 2.0 * f / b, 2.0 * self.k * (current + self.i_pm) / b**2
+        if self.pole_width is not None:
+            positive("pole_width", self.pole_width, "m")
+        non_negative("leakage_inductance", self.leakage_inductance, "H")
 
     def equilibrium_current(self, force: float, gap: float) -> float:
         """Current [A] giving ``force`` [N] at ``gap`` [m] (the root with ``i > −i_pm``)."""
@@ -59,24 +192,28 @@ class EmPmLaw:
                 f"gap = {gap} m is outside the law's range: must satisfy c + c_pm > 0 "
                 f"(c_pm = {self.c_pm} m)"
             )
-        return math.sqrt(force / self.k) * (gap + self.c_pm) - self.i_pm
-
-    def linearised(self, current: float, gap: float) -> LinearLaw:
-        """The tangent law at ``(current, gap)``."""
-        f, k_c, k_i = self.gains(current, gap)
-        return LinearLaw(f0=f, k_c=k_c, k_i=k_i, c0=gap, i0=current)
+        return super().equilibrium_current(force, gap)
 
     def spec(self) -> dict:
-        return {"type": "empm", "k": self.k, "i_pm": self.i_pm, "c_pm": self.c_pm}
+        return {
+            "type": "empm",
+            "k": self.k,
+            "i_pm": self.i_pm,
+            "c_pm": self.c_pm,
+            "pole_width": self.pole_width,
+            "leakage_inductance": self.leakage_inductance,
+        }
 
 
 @dataclass(frozen=True)
-class LinearLaw:
-    """Linearised law about ``(i0, c0)``: ``F = f0 − k_c (c − c0) + k_i (i − i0)``.
+class LinearLaw(_CoreLaw):
+    """Linearised law about ``(i0, c0)``: ``F = f0 − k_c (c − c0) + k_i (i − i0)``,
+    guidance ``−k_y y``, flux linkage ``ψ = L0 (i − i0) − k_i (c − c0)`` (seed 000 Eqs 1–2).
 
-    Seed 001 prints Eq 5 as ``F = k_c Δc − k_i Δi + F0``; with its own (positive) ``k_c``
-    and ``k_i`` that would make the force grow with the gap, so the Taylor expansion of
-    Eq 1 is used here instead.
+    Seed 001 prints Eq 5 (and seed 000 Eq 1) as ``F = k_c Δc − k_i Δi + F0``; with their
+    own (positive) ``k_c`` and ``k_i`` that would make the force grow with the gap, so the
+    Taylor expansion is used instead. The flux term ``−k_i Δc`` is reciprocity
+    (∂ψ/∂c = −∂F/∂i): it gives seed 000 Eq 2's back-EMF ``(k_c/k_i) ċ`` for the EMS law.
 
     Attributes
     ----------
@@ -90,6 +227,10 @@ class LinearLaw:
         Operating gap [m].
     i0 : float
         Operating current [A].
+    inductance : float
+        Inductance L0 [H] (≥ 0; a voltage coil needs > 0); default 0.
+    lateral_stiffness : float
+        Guidance stiffness k_y [N/m] (≥ 0); default 0.
     """
 
     f0: float
@@ -97,22 +238,14 @@ class LinearLaw:
     k_i: float
     c0: float
     i0: float
+    inductance: float = 0.0
+    lateral_stiffness: float = 0.0
 
     def __post_init__(self) -> None:
         for name, unit in (("f0", "N"), ("k_c", "N/m"), ("k_i", "N/A"), ("c0", "m"), ("i0", "A")):
             finite(name, getattr(self, name), unit)
-
-    def force(self, current, gap):
-        """Force [N] at ``current`` [A] and ``gap`` [m] (NumPy broadcasting)."""
-        return self.f0 - self.k_c * (gap - self.c0) + self.k_i * (current - self.i0)
-
-    def gains(self, current: float, gap: float) -> tuple[float, float, float]:
-        """``(F, k_c, k_i)`` [N, N/m, N/A]."""
-        return self.force(current, gap), self.k_c, self.k_i
-
-    def equilibrium_current(self, force: float, gap: float) -> float:
-        """Current [A] giving ``force`` [N] at ``gap`` [m]."""
-        return self.i0 + (force - self.f0 + self.k_c * (gap - self.c0)) / self.k_i
+        non_negative("inductance", self.inductance, "H")
+        non_negative("lateral_stiffness", self.lateral_stiffness, "N/m")
 
     def spec(self) -> dict:
         return {
@@ -122,10 +255,9 @@ class LinearLaw:
             "k_i": self.k_i,
             "c0": self.c0,
             "i0": self.i0,
+            "inductance": self.inductance,
+            "lateral_stiffness": self.lateral_stiffness,
         }
-
-
-ForceLaw = EmPmLaw | LinearLaw
 
 
 @dataclass(frozen=True)
@@ -148,15 +280,118 @@ class CurrentDriver:
         positive("current_limit", self.current_limit, "A")
 
     def spec(self) -> dict:
-        return {"cutoff": self.cutoff, "current_limit": self.current_limit}
+        return {"type": "current", "cutoff": self.cutoff, "current_limit": self.current_limit}
+
+
+@dataclass(frozen=True)
+class VoltageCoil:
+    """A voltage-driven coil behind a chopper (seed 000 Eq 2 in its nonlinear form):
+    ``u = R i + dψ/dt`` with the flux linkage ψ of the magnet's force law, so the
+    incremental inductance ∂ψ/∂i and the back-EMF of the segments' gap and lateral rates
+    come from the law. The chopper clips the voltage to ±``supply_voltage`` and, at
+    ``|i| ≥ current_limit``, applies no voltage beyond ``R i`` (the current holds).
+
+    Attributes
+    ----------
+    resistance : float
+        Coil resistance R [Ω] (> 0).
+    supply_voltage : float
+        Chopper supply (DC bus) voltage [V] (> 0).
+    current_limit : float or None
+        Current limit [A] (> 0); default None (none).
+    current_loop_gain : float or None
+        Inner current-loop gain [V/A] (> 0) when the controller commands a current (a PD):
+        ``u = R i_ref + g (i_ref − i)``; default None (a state-feedback controller
+        commands the voltage itself).
+    """
+
+    resistance: float
+    supply_voltage: float
+    current_limit: float | None = None
+    current_loop_gain: float | None = None
+
+    def __post_init__(self) -> None:
+        positive("resistance", self.resistance, "Ω")
+        positive("supply_voltage", self.supply_voltage, "V")
+        if self.current_limit is not None:
+            positive("current_limit", self.current_limit, "A")
+        if self.current_loop_gain is not None:
+            positive("current_loop_gain", self.current_loop_gain, "V/A")
+
+    def spec(self) -> dict:
+        return {
+            "type": "voltage",
+            "resistance": self.resistance,
+            "supply_voltage": self.supply_voltage,
+            "current_limit": self.current_limit,
+            "current_loop_gain": self.current_loop_gain,
+        }
+
+
+Coil = CurrentDriver | VoltageCoil
+
+
+@dataclass(frozen=True)
+class Sampling:
+    """Digital timing of a controller: it samples its sensor at ``t = k·period``, computes
+    its law, and holds the output (zero-order hold) — applied at once, or one sample later
+    with ``delay`` (a one-sample computational delay). The gap it reads carries seeded
+    white noise and is quantised. The integrators land on every sample instant.
+
+    Attributes
+    ----------
+    period : float
+        Sample period T [s] (> 0); real levitation controllers run at 1–10 kHz.
+    delay : bool
+        One-sample computational delay; default False.
+    noise_std : float
+        Gap sensor noise standard deviation [m] (≥ 0); default 0.
+    quantum : float
+        Gap quantisation step [m] (≥ 0, 0: none); default 0.
+    seed : int
+        Noise seed (0 ≤ seed < 2⁶⁴); each magnet draws its own stream; default 0.
+    """
+
+    period: float
+    delay: bool = False
+    noise_std: float = 0.0
+    quantum: float = 0.0
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        positive("sample_period", self.period, "s")
+        non_negative("noise_std", self.noise_std, "m")
+        non_negative("quantum", self.quantum, "m")
+        if not isinstance(self.delay, bool | np.bool_):
+            raise TypeError(f"delay = {self.delay!r}: must be a bool")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int | np.integer):
+            raise TypeError(f"seed = {self.seed!r}: must be an integer")
+        if not 0 <= int(self.seed) < 2**64:
+            raise InvalidParameterError(f"seed = {self.seed}: must be in [0, 2**64)")
+
+    def spec(self) -> dict:
+        return {
+            "period": float(self.period),
+            "delay": bool(self.delay),
+            "noise_std": float(self.noise_std),
+            "quantum": float(self.quantum),
+            "seed": int(self.seed),
+        }
+
+
+def _reference_spec(reference: Reference) -> dict:
+    times, values = reference.as_arrays()
+    return {"times": times.tolist(), "values": values.tolist()}
 
 
 @dataclass(frozen=True)
 class PdController:
-    """PD gap controller: ``i_ref = clip(i_bias + k_p (c − c_ref(t)) + k_d ċ, ±i_max)``.
+    """PD gap controller, a current command:
+    ``i_ref = clip(i_bias + k_p (c − c_ref(t)) + k_d ċ, ±i_max)``.
 
     The derivative acts on the measured gap rate (no kick from reference ramps). While
-    off (before ``on_time`` or from ``off_time``) the command is 0 A.
+    off (before ``on_time`` or from ``off_time``) the command is 0 A. Under a
+    :class:`VoltageCoil` the coil's inner current loop follows the command.
 
     Attributes
     ----------
@@ -172,6 +407,8 @@ class PdController:
         Switch-on time [s]; default 0.
     off_time : float or None
         Switch-off time [s]; default None (never).
+    sampling : Sampling or None
+        Digital timing; default None (continuous).
     """
 
     k_p: float
@@ -180,9 +417,9 @@ class PdController:
     reference: Reference
     on_time: float = 0.0
     off_time: float | None = None
+    sampling: Sampling | None = None
 
     def spec(self) -> dict:
-        times, values = self.reference.as_arrays()
         return {
             "type": "pd",
             "k_p": self.k_p,
@@ -190,5 +427,63 @@ class PdController:
             "i_bias": self.i_bias,
             "on_time": self.on_time,
             "off_time": self.off_time,
-            "reference": {"times": times.tolist(), "values": values.tolist()},
+            "reference": _reference_spec(self.reference),
+            "sampling": None if self.sampling is None else self.sampling.spec(),
         }
+
+
+@dataclass(frozen=True)
+class StateFeedbackController:
+    """State feedback on gap, gap rate and current, a voltage command (for a
+    :class:`VoltageCoil`): ``u = u_bias − k_gap (c − c_ref(t)) − k_gap_rate ċ −
+    k_current (i − i_bias)``; 0 V while off. Design the gains with
+    :func:`maglev.control.voltage_gains_lqr`.
+
+    Attributes
+    ----------
+    k_gap : float
+        Gain on the gap error [V/m].
+    k_gap_rate : float
+        Gain on the gap rate [V·s/m].
+    k_current : float
+        Gain on the current error [V/A].
+    u_bias : float
+        Bias voltage [V] (``R i_bias`` at equilibrium).
+    i_bias : float
+        Bias (equilibrium) current [A].
+    reference : Reference
+        Gap reference c_ref(t) [m].
+    on_time : float
+        Switch-on time [s]; default 0.
+    off_time : float or None
+        Switch-off time [s]; default None (never).
+    sampling : Sampling or None
+        Digital timing; default None (continuous).
+    """
+
+    k_gap: float
+    k_gap_rate: float
+    k_current: float
+    u_bias: float
+    i_bias: float
+    reference: Reference
+    on_time: float = 0.0
+    off_time: float | None = None
+    sampling: Sampling | None = None
+
+    def spec(self) -> dict:
+        return {
+            "type": "state_feedback",
+            "k_gap": self.k_gap,
+            "k_gap_rate": self.k_gap_rate,
+            "k_current": self.k_current,
+            "u_bias": self.u_bias,
+            "i_bias": self.i_bias,
+            "on_time": self.on_time,
+            "off_time": self.off_time,
+            "reference": _reference_spec(self.reference),
+            "sampling": None if self.sampling is None else self.sampling.spec(),
+        }
+
+
+Controller = PdController | StateFeedbackController

@@ -41,7 +41,16 @@ import numpy as np
 from maglev._maglev import InvalidParameterError, Model, ModelError
 from maglev._validate import finite, non_negative, positive
 from maglev.guideway.alignment import Alignment, _as_alignment
-from maglev.magnet import CurrentDriver, EmPmLaw, LinearLaw, PdController
+from maglev.magnet import (
+    Controller,
+    CurrentDriver,
+    EmPmLaw,
+    LinearLaw,
+    PdController,
+    StateFeedbackController,
+    VoltageCoil,
+)
+from maglev.tables import ForceTable
 
 Vector = tuple[float, float, float]
 Quaternion = tuple[float, float, float, float]
@@ -983,18 +992,19 @@ class Magnet:
         Unique name, carrying body, rail.
     position : 3 floats
         Pole-face centre in body coordinates [m]; also the gap sensor point.
-    law : EmPmLaw or LinearLaw
-        Force law of the whole magnet.
+    law : EmPmLaw, LinearLaw or ForceTable
+        Force law of the whole magnet (lift, guidance and flux linkage).
     length : float
         Pole-face length [m]; default 0.15.
     n_segments : int
         Segments of the pole face (≥ 1); default 3.
     axis : 3 floats
         Direction of the pole length in body coordinates; default (1, 0, 0).
-    driver : CurrentDriver
-        Current driver; default 500 rad/s, ±10 A.
-    controller : PdController or None
-        Gap controller; default None (command 0 A).
+    driver : CurrentDriver or VoltageCoil
+        The coil and what drives it: an ideal current driver (default 500 rad/s, ±10 A) or
+        a voltage-driven coil (its inductance and back-EMF from the law's flux linkage).
+    controller : PdController, StateFeedbackController or None
+        Gap controller; default None (command 0).
     initial_current : float
         Coil current at t = 0 [A]; default 0.
     sensor_body : str or None
@@ -1008,12 +1018,12 @@ class Magnet:
     body: str
     rail: str
     position: Vector
-    law: EmPmLaw | LinearLaw
+    law: EmPmLaw | LinearLaw | ForceTable
     length: float = 0.15
     n_segments: int = 3
     axis: Vector = (1.0, 0.0, 0.0)
-    driver: CurrentDriver = field(default_factory=CurrentDriver)
-    controller: PdController | None = None
+    driver: CurrentDriver | VoltageCoil = field(default_factory=CurrentDriver)
+    controller: Controller | None = None
     initial_current: float = 0.0
     sensor_body: str | None = None
     sensor_position: Vector = (0.0, 0.0, 0.0)
@@ -1028,7 +1038,7 @@ class Magnet:
             "length": float(self.length),
             "n_segments": self.n_segments,
             "law": self.law.spec(),
-            "driver": self.driver.spec(),
+            "coil": self.driver.spec(),
             "controller": None if self.controller is None else self.controller.spec(),
             "initial_current": float(self.initial_current),
             "sensor": None
@@ -1187,6 +1197,8 @@ class ModelBuilder:
 
 
 __all__ = [
+    "StateFeedbackController",
+    "VoltageCoil",
     "AirSpring",
     "Body",
     "Bushing",

@@ -13,8 +13,11 @@ attribute              shape       unit       meaning
 ``gap``                (n, m)      m          sensor gap of each magnet (> 0 when clear)
 ``gap_rate``           (n, m)      m/s        time derivative of the sensor gap
 ``current``            (n, m)      A          coil current
-``current_ref``        (n, m)      A          current command from the controller
+``current_ref``        (n, m)      A or V     controller command (V for a voltage command)
+``voltage``            (n, m)      V          voltage across the coil (0: ideal driver)
 ``force``              (n, m)      N          total magnet force (attraction > 0)
+``guidance_force``     (n, m)      N          total lateral force along the rail's lateral axis
+``lateral``            (n, m)      m          sensor lateral offset from the rail centre line
 ``position``           (n, 3)      m          main body (body 0) origin, world frame
 ``quaternion``         (n, 4)      –          main body attitude [w, x, y, z], body→world
 ``velocity``           (n, 3)      m/s        main body origin velocity, world frame
@@ -52,7 +55,10 @@ UNITS: dict[str, str] = {
     "gap_rate": "m/s",
     "current": "A",
     "current_ref": "A",
+    "voltage": "V",
     "force": "N",
+    "guidance_force": "N",
+    "lateral": "m",
     "position": "m",
     "quaternion": "1",
     "velocity": "m/s",
@@ -67,8 +73,11 @@ _DESCRIPTIONS: dict[str, str] = {
     "gap": "sensor air gap of each magnet (positive when the pole is clear of the rail)",
     "gap_rate": "time derivative of the sensor air gap",
     "current": "coil current",
-    "current_ref": "coil current command",
+    "current_ref": "controller command (current [A], or voltage [V] for state feedback)",
+    "voltage": "voltage applied to the coil (0 with an ideal current driver)",
     "force": "total magnet force (attraction positive)",
+    "guidance_force": "total lateral (guidance) force along the rail's lateral axis",
+    "lateral": "sensor lateral offset from the rail's centre line (left positive)",
     "position": "body frame origin, world frame",
     "quaternion": "attitude quaternion [w, x, y, z], body to world",
     "velocity": "velocity of the body frame origin, world frame",
@@ -79,7 +88,18 @@ _DESCRIPTIONS: dict[str, str] = {
     "stop_force": "force of each unilateral stop",
 }
 
-_MAGNET_CHANNELS = ("gap", "gap_rate", "current", "current_ref", "force")
+_MAGNET_CHANNELS = (
+    "gap",
+    "gap_rate",
+    "current",
+    "current_ref",
+    "voltage",
+    "force",
+    "guidance_force",
+    "lateral",
+)
+#: Channels a raw dict may lack (older cores, hand-made dicts): zeros then.
+_OPTIONAL_MAGNET_CHANNELS = ("voltage", "guidance_force", "lateral")
 _BODY_CHANNELS = {
     "position": "body_position",
     "quaternion": "body_quaternion",
@@ -181,9 +201,11 @@ class Result:
     ----------
     t : numpy.ndarray (n,)
         Output times [s].
-    gap, gap_rate, current, current_ref, force : numpy.ndarray (n, m)
+    gap, gap_rate, current, current_ref, voltage, force, guidance_force, lateral : ndarray (n, m)
         Per magnet, in the order of ``magnet_names``: sensor gap [m], gap rate [m/s], coil
-        current [A], current command [A], total magnet force [N].
+        current [A], controller command [A, or V for a voltage command], coil voltage [V]
+        (0 with an ideal current driver), total lift force [N], total guidance force [N]
+        and the sensor's lateral offset from the rail [m].
     position, velocity, angular_velocity, acceleration : numpy.ndarray (n, 3)
         Main body (body 0): origin position [m], origin velocity [m/s], angular velocity
         [rad/s], origin acceleration [m/s²], all in the world frame.
@@ -219,7 +241,10 @@ class Result:
     gap_rate: np.ndarray
     current: np.ndarray
     current_ref: np.ndarray
+    voltage: np.ndarray
     force: np.ndarray
+    guidance_force: np.ndarray
+    lateral: np.ndarray
     stop_force: np.ndarray
     bodies: dict[str, dict[str, np.ndarray]]
     events: list[Event]
@@ -292,7 +317,10 @@ class Result:
             raise ValueError("raw['t'] must be non-decreasing")
         self.t = t
         for key in _MAGNET_CHANNELS:
-            setattr(self, key, _array(raw, key, (n, m)))
+            if key in _OPTIONAL_MAGNET_CHANNELS and key not in raw:
+                setattr(self, key, _readonly(np.zeros((n, m))))
+            else:
+                setattr(self, key, _array(raw, key, (n, m)))
 
         per_body = {
             key: _array(raw, rk, (n, b, _BODY_WIDTH[key])) for key, rk in _BODY_CHANNELS.items()
