@@ -131,6 +131,18 @@ pub fn simulate(
     y0: Option<&[f64]>,
 ) -> Result<SimOutput> {
     let decimation = params.validate()?;
+    if let Some(&period) = model.sample_periods().last() {
+        if period > params.t_end {
+            return Err(MaglevError::parameter(
+                "sample_period",
+                period,
+                format!(
+                    "<= t_end = {} s (a controller sampled once at most)",
+                    params.t_end
+                ),
+            ));
+        }
+    }
     let mut y = match y0 {
         Some(y0) => {
             model.check_state("y0", y0)?;

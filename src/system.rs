@@ -21,7 +21,7 @@ impl Model {
         self.tree
             .kinematics_inplace((t, ws.mode_time), q, v, &mut ws.bodies);
 
-        let mode_time = ws.mode_time;
+        let modes = (ws.mode_time, ws.continuous_sampling);
         let Workspace {
             bodies,
             magnets,
@@ -31,7 +31,7 @@ impl Model {
             ..
         } = ws;
         for (m, out) in self.magnets.iter().zip(magnets.iter_mut()) {
-            *out = self.magnet_into(m, (t, mode_time), x, y_rate, bodies);
+            *out = self.magnet_into(m, (t, modes), x, y_rate, bodies);
         }
         for (s, out) in self.stops.iter().zip(stops.iter_mut()) {
             let rail = &self.rails[s.rail];
@@ -108,7 +108,7 @@ impl Model {
     fn magnet_into(
         &self,
         m: &Magnet,
-        (t, mode_time): (f64, f64),
+        (t, (mode_time, continuous)): (f64, (f64, bool)),
         x: &[f64],
         y_rate: &mut [f64],
         bodies: &mut [BodyScratch],
@@ -135,7 +135,7 @@ impl Model {
                 let own = &x[m.controller_offset - x_offset..];
                 let limit = m.coil.command_limit();
                 (
-                    c.command(mode_time, t, &measured, limit, own),
+                    c.command((mode_time, t, continuous), &measured, limit, own),
                     c.command_kind(),
                 )
             }

@@ -35,6 +35,9 @@ __all__ = [
     "lqr",
     "pd_gains_lqr",
     "ramp_reference",
+    "VoltageGains",
+    "voltage_corner_model",
+    "voltage_gains_lqr",
 ]
 
 
@@ -432,3 +435,124 @@ def liftoff_reference(
     if te == d1:
         times, values = times[:-1], values[:-1]
     return Reference(times=tuple(times), values=tuple(values))
+
+
+# --------------------------------------------------------------------------------------------
+# voltage-commanding controllers
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class VoltageGains:
+    """State-feedback gains of one corner with a voltage-driven coil:
+    ``u = u_bias − k_gap Δc − k_gap_rate Δċ − k_current Δi``, and the closed-loop poles.
+
+    Attributes
+    ----------
+    k_gap : float
+        Gain on the gap error [V/m] (< 0: a larger gap asks for more voltage).
+    k_gap_rate : float
+        Gain on the gap rate [V·s/m].
+    k_current : float
+        Gain on the current error [V/A].
+    poles : numpy.ndarray of complex (3,)
+        Closed-loop poles of the linearised corner [rad/s], sorted by real part.
+    """
+
+    k_gap: float
+    k_gap_rate: float
+    k_current: float
+    poles: np.ndarray
+
+    def __str__(self) -> str:
+        return (
+            f"k_gap = {self.k_gap * 1e-3:.4g} V/mm, k_gap_rate = {self.k_gap_rate * 1e-3:.4g} "
+            f"V·s/mm, k_current = {self.k_current:.4g} V/A"
+        )
+
+
+def voltage_corner_model(
+    mass_per_corner: float,
+    k_c: float,
+    k_i: float,
+    inductance: float,
+    resistance: float,
+    flux_d_gap: float | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Linearised corner with its electrical state (seed 000 Eqs 1–2, corrected signs).
+
+    State x = [Δc [m], Δċ [m/s], Δi [A]], input Δu [V]:
+
+        m Δc̈ = k_c Δc − k_i Δi,
+        L Δi̇ = Δu − R Δi − (∂ψ/∂c) Δċ,
+
+    with the incremental inductance ``L = ∂ψ/∂i`` and, by reciprocity, ``∂ψ/∂c = −k_i``
+    (the default of ``flux_d_gap``): the back-EMF term of seed 000 Eq 2, ``(k_c/k_i) Δċ`` for
+    the unsaturated EMS law.
+
+    Parameters
+    ----------
+    mass_per_corner : float
+        Mass carried by the magnet [kg] (> 0).
+    k_c, k_i : float
+        Gap stiffness −∂F/∂c [N/m] and current gain ∂F/∂i [N/A] (> 0).
+    inductance : float
+        Incremental inductance ∂ψ/∂i [H] (> 0).
+    resistance : float
+        Coil resistance [Ω] (> 0).
+    flux_d_gap : float or None
+        ∂ψ/∂c [Wb/m]; default −k_i (reciprocity).
+
+    Returns
+    -------
+    (A, B) : numpy.ndarray (3, 3) and (3, 1)
+    """
+    a2, b2 = corner_model(mass_per_corner, k_c, k_i)
+    ind = _positive("inductance", inductance, "H")
+    res = _positive("resistance", resistance, "Ω")
+    psi_c = -float(k_i) if flux_d_gap is None else _finite("flux_d_gap", flux_d_gap, "Wb/m")
+    a = np.zeros((3, 3))
+    a[:2, :2] = a2
+    a[:2, 2:] = b2
+    a[2] = [0.0, -psi_c / ind, -res / ind]
+    b = np.array([[0.0], [0.0], [1.0 / ind]])
+    return a, b
+
+
+def voltage_gains_lqr(
+    mass_per_corner: float,
+    k_c: float,
+    k_i: float,
+    inductance: float,
+    resistance: float,
+    *,
+    flux_d_gap: float | None = None,
+    q: Sequence[float] = (4e6, 4e2, 1.0),
+    r: float = 1e-2,
+) -> VoltageGains:
+    """State-feedback gains on gap, gap rate and current by LQR on
+    :func:`voltage_corner_model` (u = −K x), with the closed-loop poles.
+
+    Parameters
+    ----------
+    mass_per_corner, k_c, k_i, inductance, resistance, flux_d_gap
+        See :func:`voltage_corner_model`.
+    q : three floats, default (4e6, 4e2, 1)
+        Diagonal state weights on Δc [1/m²], Δċ [s²/m²], Δi [1/A²].
+    r : float, default 1e-2
+        Weight on Δu [1/V²] (> 0).
+    """
+    a, b = voltage_corner_model(mass_per_corner, k_c, k_i, inductance, resistance, flux_d_gap)
+    qd = _matrix("q", q, ndim=1)
+    if qd.shape != (3,) or np.any(qd < 0.0):
+        raise InvalidParameterError(
+            f"q must be three finite non-negative weights (Δc, Δċ, Δi), got {q!r}"
+        )
+    rr = _positive("r", r, "1/V²")
+    gain, _ = lqr(a, b, np.diag(qd), rr)
+    poles = np.linalg.eigvals(a - b @ gain)
+    poles = poles[np.lexsort((poles.imag, poles.real))]
+    return VoltageGains(
+        k_gap=float(gain[0, 0]),
+        k_gap_rate=float(gain[0, 1]),
+        k_current=float(gain[0, 2]),
+        poles=poles,
+    )

@@ -363,7 +363,7 @@ def equilibrium(
     def residual(u: np.ndarray) -> np.ndarray:
         count[0] += 1
         y = to_state(model, y0, unknowns_to_z(u))
-        dy = np.asarray(model.derivative(t, y, mode_time), dtype=float)
+        dy = np.asarray(model.derivative(t, y, mode_time, continuous_sampling=True), dtype=float)
         return dy[nq:]
 
     base_values = np.concatenate([np.zeros(nv), y0[nq + nv :]])[mask]
@@ -642,7 +642,10 @@ def linearise(
     The position rows are exact at an equilibrium (``δṗ = R0 δv_lin`` for a free joint with
     ``R0`` body → joint frame, ``δθ̇ = δω``, ``δq̇ = δv`` for a 1-DOF joint); the velocity and
     element-state rows are central finite differences of ``model.derivative`` over every
-    minimal coordinate.
+    minimal coordinate. Electrical states (coil currents of current drivers and voltage
+    coils) are states like any other. Sampled controllers are linearised in their continuous
+    limit (``continuous_sampling``: the live command acts, T → 0) and their held outputs are
+    left out of the coordinates; for the sampled loop itself see :mod:`maglev.digital`.
 
     Parameters
     ----------
@@ -691,14 +694,22 @@ def linearise(
         zm = z0.copy()
         zp[k] += h[k]
         zm[k] -= h[k]
-        fp = np.asarray(model.derivative(t, to_state(model, y_eq, zp), mode_time))[rows]
-        fm = np.asarray(model.derivative(t, to_state(model, y_eq, zm), mode_time))[rows]
+        yp, ym = to_state(model, y_eq, zp), to_state(model, y_eq, zm)
+        fp = np.asarray(model.derivative(t, yp, mode_time, continuous_sampling=True))[rows]
+        fm = np.asarray(model.derivative(t, ym, mode_time, continuous_sampling=True))[rows]
         a[lay.nv :, k] = (fp - fm) / (2.0 * h[k])
+    # A sampled controller's held outputs are discrete states: in the continuous limit
+    # (T → 0) the controller acts on its live command, and the held states drop out.
+    names = minimal_names(model)
+    kinds = list(model.state_kinds)[lay.nq + lay.nv :]
+    keep = list(range(2 * lay.nv)) + [2 * lay.nv + j for j, k in enumerate(kinds) if k != "held"]
+    a = a[np.ix_(keep, keep)]
+    names = [names[k] for k in keep]
     lam, vec = _eig(a)
     order = np.lexsort((lam.imag, lam.real))
     return LinearModel(
         a=a,
-        names=minimal_names(model),
+        names=names,
         eigenvalues=lam[order],
         eigenvectors=vec[:, order],
         y_eq=y_eq,

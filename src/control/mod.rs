@@ -108,17 +108,16 @@ impl Controller {
     }
 
     /// The command acting now: the held output of a sampled controller (its first own
-    /// state), else the live command (0 while off).
+    /// state) unless `continuous`, else the live command (0 while off).
     #[inline]
     pub fn command(
         &self,
-        mode_time: f64,
-        t: f64,
+        (mode_time, t, continuous): (f64, f64, bool),
         m: &Measurement,
         limit: f64,
         own_states: &[f64],
     ) -> f64 {
-        if self.sampling.is_some() {
+        if self.sampling.is_some() && !continuous {
             return own_states[0];
         }
         if self.is_on(mode_time) {

@@ -133,14 +133,16 @@ impl PyModel {
     }
 
     /// `ẏ = f(t, y)`; discrete modes (controller on/off) are decided at `mode_time`
-    /// (default `t`).
-    #[pyo3(signature = (t, y, mode_time=None))]
+    /// (default `t`); with `continuous_sampling` sampled controllers act on their live
+    /// command instead of the held one.
+    #[pyo3(signature = (t, y, mode_time=None, continuous_sampling=false))]
     fn derivative<'py>(
         &self,
         py: Python<'py>,
         t: f64,
         y: PyReadonlyArray1<'py, f64>,
         mode_time: Option<f64>,
+        continuous_sampling: bool,
     ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
         let y = y.as_slice()?.to_vec();
         let model = Arc::clone(&self.inner);
@@ -148,6 +150,7 @@ impl PyModel {
             model.check_state("y", &y)?;
             let mut ws = model.workspace();
             ws.mode_time = mode_time.unwrap_or(t);
+            ws.continuous_sampling = continuous_sampling;
             let mut rate = vec![0.0; y.len()];
             model.derivative_into(t, &y, &mut rate, &mut ws);
             Ok(rate)

@@ -193,6 +193,9 @@ pub struct Workspace {
     pub qdd: Vec<f64>,
     /// Time [s] that decides discrete modes (controller on/off) for the current step.
     pub mode_time: f64,
+    /// Whether sampled controllers act as continuous ones (their live command, not the
+    /// held one): the limit of a vanishing sample period, for linearisation; default false.
+    pub continuous_sampling: bool,
 }
 
 impl Workspace {
@@ -210,6 +213,7 @@ impl Workspace {
             joint_force: vec![0.0; model.tree.nv],
             qdd: vec![0.0; model.tree.nv],
             mode_time: 0.0,
+            continuous_sampling: false,
         }
     }
 }

@@ -242,6 +242,8 @@ def conveyor_running(
         y0=y0,
         meta={
             "scenario": "conveyor_running",
+            "design": conveyor.as_meta(),
+            **conveyor.control_meta(),
             "speed": speed,
             "irregularity_seed": irregularity_seed,
             "profiles": profiles,

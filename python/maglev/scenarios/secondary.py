@@ -55,7 +55,7 @@ def resting_pose(design: ConveyorDesign, gravity: float) -> tuple[float, float]:
     for _ in range(100):
         travel = lower - stop_sink
         magnet_gap = design.gap_landing + skid_sink - (travel - s_eq)
-        pull = design.law.force(0.0, magnet_gap)
+        pull = design.magnet_law().force(0.0, magnet_gap)
         stop_force = max(0.0, design.magnet_mass * gravity + k * travel - pull)
         stop_sink = stop_force / design.guide_stop_stiffness
         corner_load = design.car_mass / 4.0 * gravity + stop_force - k * travel
