@@ -162,7 +162,10 @@ fn close(a: f64, b: f64, tol: f64, what: &str) {
 
 #[test]
 fn surfaces_pass_through_their_knots() {
+    // Values in [−1, 1]; exact at interior knots (t = 0: the cell's constant term), a few
+    // ulps of the cell's coefficients at the last knot of an axis (t = h).
     let mut rng = Rng(1);
+    let mut worst: f64 = 0.0;
     for _ in 0..100 {
         let (x, y, z) = (rng.grid(2, 8), rng.grid(2, 8), rng.grid(2, 8));
         let v2 = rng.values(x.len() * y.len());
@@ -170,7 +173,7 @@ fn surfaces_pass_through_their_knots() {
         for (i, &xi) in x.iter().enumerate() {
             for (j, &yj) in y.iter().enumerate() {
                 let s = s2.evaluate(xi, yj);
-                close(s.value, v2[i * y.len() + j], 1e-13, "bicubic knot");
+                worst = worst.max((s.value - v2[i * y.len() + j]).abs());
                 assert_eq!(s.clamped, [false; 2]);
             }
         }
@@ -180,17 +183,14 @@ fn surfaces_pass_through_their_knots() {
             for (j, &yj) in y.iter().enumerate() {
                 for (k, &zk) in z.iter().enumerate() {
                     let s = s3.evaluate(xi, yj, zk);
-                    close(
-                        s.value,
-                        v3[(i * y.len() + j) * z.len() + k],
-                        1e-13,
-                        "tricubic knot",
-                    );
+                    worst = worst.max((s.value - v3[(i * y.len() + j) * z.len() + k]).abs());
                     assert_eq!(s.clamped, [false; 3]);
                 }
             }
         }
     }
+    println!("knots reproduced to {worst:.1e}");
+    assert!(worst < 1e-12, "{worst}");
 }
 
 #[test]

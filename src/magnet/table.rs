@@ -170,6 +170,9 @@ const ZERO3: SurfaceSample3 = SurfaceSample3 {
 };
 
 /// The surfaces of a table, all on one grid (one cell lookup serves them all).
+// Built once and shared behind an `Arc`: the variants' sizes do not matter, and boxing the
+// larger would add an indirection to every evaluation.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 enum Surfaces {
     /// No lateral axis: bicubic in (current, gap).

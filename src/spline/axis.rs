@@ -24,6 +24,11 @@ pub struct Located {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Axis {
     knots: Vec<f64>,
+    /// First and last knot, and the index of the last cell (copies kept beside the
+    /// lookup's other data).
+    first: f64,
+    end: f64,
+    last_cell: usize,
     /// `1 / spacing` if the knots are uniform to [`UNIFORM_TOLERANCE`], else 0.
     inv_spacing: f64,
 }
@@ -37,6 +42,13 @@ impl Axis {
                 name,
                 format!("{} knots", knots.len()),
                 "at least 2 knots (2: linear, 3: quadratic, >= 4: not-a-knot cubic)",
+            ));
+        }
+        if knots.len() > u32::MAX as usize {
+            return Err(MaglevError::parameter(
+                name,
+                format!("{} knots", knots.len()),
+                format!("at most {} knots", u32::MAX),
             ));
         }
         for (i, &k) in knots.iter().enumerate() {
@@ -69,6 +81,9 @@ impl Axis {
             });
         Ok(Self {
             knots: knots.to_vec(),
+            first,
+            end: last,
+            last_cell: n - 2,
             inv_spacing: if uniform { 1.0 / spacing } else { 0.0 },
         })
     }
@@ -89,13 +104,14 @@ impl Axis {
     }
 
     /// Number of cells (knots − 1).
+    #[inline(always)]
     pub fn cells(&self) -> usize {
-        self.knots.len() - 1
+        self.last_cell + 1
     }
 
     /// `(first, last)` knot.
     pub fn range(&self) -> (f64, f64) {
-        (self.knots[0], self.knots[self.knots.len() - 1])
+        (self.first, self.end)
     }
 
     /// Whether the knots are uniform (O(1) lookup) rather than searched (O(log n)).
@@ -110,22 +126,28 @@ impl Axis {
     /// neighbour within rounding of a knot, which the C2 continuity makes immaterial.
     #[inline(always)]
     pub fn locate(&self, x: f64) -> Located {
-        let knots = &self.knots[..];
-        let last = knots.len() - 2;
-        let (first, end) = (knots[0], knots[last + 1]);
-        let clamped = !(x >= first && x <= end);
-        let xc = x.clamp(first, end); // NaN stays NaN
-        let cell = if self.inv_spacing > 0.0 {
-            // (xc − first)·inv ≥ 0 here; the cast saturates (NaN → 0), `min` keeps the end
-            // knot in the last cell.
-            (((xc - first) * self.inv_spacing) as usize).min(last)
+        let (first, end, last) = (self.first, self.end, self.last_cell);
+        // Not `f64::clamp` (which checks its bounds); NaN falls through unchanged.
+        let inside = x >= first && x <= end;
+        let xc = if x < first {
+            first
+        } else if x > end {
+            end
         } else {
-            knots[1..=last].partition_point(|&k| k <= xc)
+            x
+        };
+        let cell = if self.inv_spacing > 0.0 {
+            // (xc − first)·inv ∈ [0, last + 1] here; the cast saturates (NaN → 0; to u32,
+            // cheaper than to u64, and axes have fewer knots, see `new`), `min` keeps the
+            // end knot in the last cell.
+            (((xc - first) * self.inv_spacing) as u32 as usize).min(last)
+        } else {
+            self.knots[1..=last].partition_point(|&k| k <= xc)
         };
         Located {
             cell,
-            t: xc - knots[cell],
-            clamped,
+            t: xc - self.knots[cell],
+            clamped: !inside,
         }
     }
 }

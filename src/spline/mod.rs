@@ -68,14 +68,11 @@ pub struct SurfaceSample3 {
     pub clamped: [bool; 3],
 }
 
-/// The partial along an axis: 0 if the axis was clamped (NaN stays NaN).
+/// The partial along an axis: 0 if the axis was clamped (NaN stays NaN; `+ 0.0` turns
+/// the −0 of a negative slope into 0). Branch-free: the partials are finite otherwise.
 #[inline(always)]
 fn along(clamped: bool, d: f64) -> f64 {
-    if clamped && !d.is_nan() {
-        0.0
-    } else {
-        d
-    }
+    d * if clamped { 0.0 } else { 1.0 } + 0.0
 }
 
 /// Cubic `c0 + t c1 + t² c2 + t³ c3` and its derivative.

@@ -2,7 +2,7 @@
 //! rectilinear grid, 64 power-basis coefficients per cell.
 
 use super::cubic::along_axis;
-use super::{along, check_values, horner, Axis, SurfaceSample3};
+use super::{along, check_values, Axis, SurfaceSample3};
 use crate::error::Result;
 
 /// The 64 coefficients of one cell, `c[16 c + 4 b + a]` of `tx^a ty^b tz^c`, aligned to a
@@ -121,24 +121,34 @@ impl Tricubic {
     pub fn evaluate_cell(&self, cell: &Cell3) -> SurfaceSample3 {
         let c = &self.cells[cell.index].0;
         let [tx, ty, tz] = cell.t;
-        // Stage z over the 16 (a, b) lanes.
-        let mut r = [0.0; 16];
-        let mut rz = [0.0; 16];
+        // Each stage contracts one axis with the powers of its local coordinate (and
+        // their derivatives) as independent products over contiguous lanes, not as a
+        // serial Horner chain: stage z over the 16 (a, b) lanes, stage y over the 4 a
+        // lanes, stage x scalar.
+        let (z2, y2, x2) = (tz * tz, ty * ty, tx * tx);
+        let (z3, dz2, dz3) = (z2 * tz, 2.0 * tz, 3.0 * z2);
+        let mut r = [0.0; 16]; // Σ_c c_abc tz^c
+        let mut rz = [0.0; 16]; // ∂/∂tz of it
         for l in 0..16 {
-            (r[l], rz[l]) = horner(c[l], c[16 + l], c[32 + l], c[48 + l], tz);
+            let (c1, c2, c3) = (c[16 + l], c[32 + l], c[48 + l]);
+            r[l] = c[l] + c1 * tz + c2 * z2 + c3 * z3;
+            rz[l] = c1 + c2 * dz2 + c3 * dz3;
         }
-        // Stage y over the 4 a lanes.
-        let mut p = [0.0; 4];
-        let mut py = [0.0; 4];
-        let mut pz = [0.0; 4];
+        let (y3, dy2, dy3) = (y2 * ty, 2.0 * ty, 3.0 * y2);
+        let mut q = [0.0; 4]; // Σ_bc c_abc ty^b tz^c
+        let mut qy = [0.0; 4]; // ∂/∂ty of it
+        let mut qz = [0.0; 4]; // ∂/∂tz of it
         for a in 0..4 {
-            (p[a], py[a]) = horner(r[a], r[4 + a], r[8 + a], r[12 + a], ty);
-            pz[a] = rz[a] + ty * (rz[4 + a] + ty * (rz[8 + a] + ty * rz[12 + a]));
+            let (r1, r2, r3) = (r[4 + a], r[8 + a], r[12 + a]);
+            q[a] = r[a] + r1 * ty + r2 * y2 + r3 * y3;
+            qy[a] = r1 + r2 * dy2 + r3 * dy3;
+            qz[a] = rz[a] + rz[4 + a] * ty + rz[8 + a] * y2 + rz[12 + a] * y3;
         }
-        // Stage x.
-        let (value, d_dx) = horner(p[0], p[1], p[2], p[3], tx);
-        let d_dy = py[0] + tx * (py[1] + tx * (py[2] + tx * py[3]));
-        let d_dz = pz[0] + tx * (pz[1] + tx * (pz[2] + tx * pz[3]));
+        let (x3, dx2, dx3) = (x2 * tx, 2.0 * tx, 3.0 * x2);
+        let value = q[0] + q[1] * tx + q[2] * x2 + q[3] * x3;
+        let d_dx = q[1] + q[2] * dx2 + q[3] * dx3;
+        let d_dy = qy[0] + qy[1] * tx + qy[2] * x2 + qy[3] * x3;
+        let d_dz = qz[0] + qz[1] * tx + qz[2] * x2 + qz[3] * x3;
         SurfaceSample3 {
             value,
             d_dx: along(cell.clamped[0], d_dx),
