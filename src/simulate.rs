@@ -307,9 +307,15 @@ impl Loop<'_> {
             // The last stage evaluated the model at (t1, y_new): check events on it first.
             let stop = monitor.check(model, t, t1, solver.y_new(), ws);
             let mode_time = ws.mode_time;
+            let at_end = |t_out: f64| (t_out - t1).abs() <= 1e-12 * t1.abs().max(1.0);
             while next_output < n_samples {
                 let t_out = next_output as f64 * params.output_dt;
-                if t_out > t1 + 1e-12 * t1.abs().max(1.0) || (stop && t_out > t) {
+                // An output at the end of a step that lands on a target waits for the
+                // samples taken there (held outputs are right-continuous, as with RK4).
+                if t_out > t1 + 1e-12 * t1.abs().max(1.0)
+                    || (stop && t_out > t)
+                    || (hits && at_end(t_out))
+                {
                     break;
                 }
                 solver.dense_into(((t_out - t) / h_step).clamp(0.0, 1.0), &mut dense);
@@ -330,6 +336,12 @@ impl Loop<'_> {
                     model.sample_inplace(t, y, ws);
                 }
                 solver.invalidate();
+                let t_out = next_output as f64 * params.output_dt;
+                if !stop && next_output < n_samples && at_end(t_out) {
+                    ws.mode_time = mode_time;
+                    recorder.record(model, t_out, y, ws);
+                    next_output += 1;
+                }
             }
             h = outcome.h_next.min(params.max_step);
             let limit = recorder.n_steps >= params.max_steps;
