@@ -13,6 +13,13 @@ DATA = Path(__file__).resolve().parent / "data"
 MODELS = {
     "conveyor_liftoff.json": ConveyorDesign(),
     "conveyor_secondary.json": ConveyorDesign(secondary_stiffness=25.0e3),
+    # The magnet-model variants of benches/magnet_models.rs.
+    "conveyor_table_voltage.json": ConveyorDesign(force_law="table", coil="voltage"),
+    "conveyor_table_current.json": ConveyorDesign(force_law="table"),
+    "conveyor_empm_voltage.json": ConveyorDesign(coil="voltage"),
+    "conveyor_table_voltage_sampled.json": ConveyorDesign(
+        force_law="table", coil="voltage", sample_period=2e-4, sample_delay=True
+    ),
 }
 
 

@@ -115,14 +115,19 @@ impl Model {
     ) -> MagnetScratch {
         let x_offset = self.layout.x_offset();
         let rail = &self.rails[m.rail];
-        let mut frame = GapFrame::new(rail, &bodies[m.body], bodies);
+        let frame_of = if m.full_segments {
+            GapFrame::with_lateral
+        } else {
+            GapFrame::new
+        };
+        let mut frame = frame_of(rail, &bodies[m.body], bodies);
         let own_sensor = m.sensor_body == m.body;
         let sensor = if own_sensor {
             // The segments start their rail lookups from the sensor's.
             frame.point_and_restart(&m.sensor_point, &bodies[m.body])
         } else {
             let sensor = &bodies[m.sensor_body];
-            GapFrame::new(rail, sensor, bodies).point(&m.sensor_point, sensor)
+            frame_of(rail, sensor, bodies).point(&m.sensor_point, sensor)
         };
         let current = x[m.coil_offset - x_offset];
         let (command, kind) = match &m.controller {
@@ -177,10 +182,10 @@ impl Model {
                 } else {
                     frame.segment(p, &bodies[m.body])
                 };
-                let s = m.law.evaluate(current, c, 0.0);
-                let f = s.lift * m.segment_share;
+                let (lift, segment_clamped) = m.law.lift(current, c);
+                let f = lift * m.segment_share;
                 lift_total += f;
-                clamped |= s.clamped;
+                clamped |= segment_clamped;
                 min_gap = min_gap.min(c);
                 on_rail &= covered;
                 normal * f

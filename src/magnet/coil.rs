@@ -53,9 +53,9 @@ impl VoltageCoil {
     pub fn applied_voltage(&self, command: f64, current: f64) -> f64 {
         let mut u = command.clamp(-self.supply_voltage, self.supply_voltage);
         let hold = self.resistance * current;
-        if current >= self.current_limit && u > hold {
-            u = hold;
-        } else if current <= -self.current_limit && u < hold {
+        let beyond_upper = current >= self.current_limit && u > hold;
+        let beyond_lower = current <= -self.current_limit && u < hold;
+        if beyond_upper || beyond_lower {
             u = hold;
         }
         u

@@ -76,8 +76,21 @@ pub struct GapFrame<'a> {
 
 impl<'a> GapFrame<'a> {
     /// The rail's gap frame for a body's current pose; `bodies` gives the rail body's.
+    /// Lateral offsets of its points read 0 on a straight rail (see [`GapFrame::with_lateral`]).
     #[inline]
     pub fn new(rail: &'a Rail, body: &'a BodyScratch, bodies: &[BodyScratch]) -> Self {
+        Self::build(rail, body, bodies, false)
+    }
+
+    /// [`GapFrame::new`] whose points also carry their lateral offsets and rates (a law
+    /// with guidance, or a coil whose back-EMF needs the lateral rate).
+    #[inline]
+    pub fn with_lateral(rail: &'a Rail, body: &'a BodyScratch, bodies: &[BodyScratch]) -> Self {
+        Self::build(rail, body, bodies, true)
+    }
+
+    #[inline]
+    fn build(rail: &'a Rail, body: &'a BodyScratch, bodies: &[BodyScratch], lateral: bool) -> Self {
         if let Some(track) = &rail.track {
             let start = body.track.unwrap_or_else(|| {
                 CrossSection::at(
@@ -115,13 +128,18 @@ impl<'a> GapFrame<'a> {
             }
         };
         let to_body = origin - body.x_world.trans;
-        let lateral_axis = normal.cross(&axis);
+        let (lateral_axis, lateral_offset) = if lateral {
+            let axis_world = normal.cross(&axis);
+            (rot * axis_world, -axis_world.dot(&to_body))
+        } else {
+            (Vector3::zeros(), 0.0)
+        };
         Self {
             kind: Kind::Flat(FlatFrame {
                 normal: rot * normal,
                 offset: normal.dot(&to_body),
-                lateral_axis: rot * lateral_axis,
-                lateral_offset: -lateral_axis.dot(&to_body),
+                lateral_axis,
+                lateral_offset,
                 along: rot * axis,
                 s_origin: -axis.dot(&to_body),
                 rail_velocity,

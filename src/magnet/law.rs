@@ -234,10 +234,36 @@ impl ForceLaw {
                     flux_d_current: s.d_flux_linkage_d_current,
                     flux_d_gap: s.d_flux_linkage_d_gap,
                     flux_d_lateral: s.d_flux_linkage_d_lateral,
-                    clamped: u8::from(c_current) * CLAMPED_CURRENT
-                        | u8::from(c_gap) * CLAMPED_GAP
-                        | u8::from(c_lateral) * CLAMPED_LATERAL,
+                    clamped: (u8::from(c_current) * CLAMPED_CURRENT)
+                        | (u8::from(c_gap) * CLAMPED_GAP)
+                        | (u8::from(c_lateral) * CLAMPED_LATERAL),
                 }
+            }
+        }
+    }
+
+    /// Lift force [N] at current `current` [A] and gap `gap` [m], no lateral offset, and
+    /// the table axes clamped (the bits of [`LawSample::clamped`]): the time loop's path
+    /// for magnets that need neither guidance nor flux linkage.
+    #[inline]
+    pub fn lift(&self, current: f64, gap: f64) -> (f64, u8) {
+        match self {
+            ForceLaw::EmPm { k, i_pm, c_pm, .. } => {
+                let a = current + i_pm;
+                let b = gap + c_pm;
+                (k * a * a / (b * b), 0)
+            }
+            ForceLaw::Linear {
+                f0,
+                k_c,
+                k_i,
+                c0,
+                i0,
+                ..
+            } => (f0 - k_c * (gap - c0) + k_i * (current - i0), 0),
+            ForceLaw::Table(_) => {
+                let s = self.evaluate(current, gap, 0.0);
+                (s.lift, s.clamped)
             }
         }
     }
@@ -245,7 +271,7 @@ impl ForceLaw {
     /// Force [N] at current `current` [A] and gap `gap` [m], no lateral offset.
     #[inline]
     pub fn force(&self, current: f64, gap: f64) -> f64 {
-        self.evaluate(current, gap, 0.0).lift
+        self.lift(current, gap).0
     }
 
     /// Force [N], gap stiffness `k_c = −∂F/∂c` [N/m] and current gain `k_i = ∂F/∂i` [N/A].

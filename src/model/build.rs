@@ -114,6 +114,7 @@ pub(super) fn build(spec: &ModelSpec) -> Result<Model> {
     let x_offset = tree.nq + tree.nv;
     let mut states = StateAllocator::new(x_offset);
     let mut magnets = Vec::with_capacity(spec.magnets.len());
+    let mut tables = parts::TableCache::default();
     let mut element_names: HashMap<String, ()> = HashMap::new();
     for m in &spec.magnets {
         let path = format!("magnets[{}]", m.name);
@@ -132,7 +133,7 @@ pub(super) fn build(spec: &ModelSpec) -> Result<Model> {
                 "an integer >= 1",
             ));
         }
-        let law = parts::force_law(&format!("{path}.law"), &m.law)?;
+        let law = tables.force_law(&format!("{path}.law"), &m.law)?;
         let coil = parts::coil(&path, m.driver.as_ref(), m.coil.as_ref())?;
         let controller = m
             .controller

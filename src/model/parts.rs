@@ -7,11 +7,32 @@ use super::spec::{CoilSpec, ControllerSpec, DriverSpec, ReferenceSpec, SamplingS
 use crate::control::{ControlLaw, Controller, PiecewiseLinear, Sampling};
 use crate::error::{check_finite, check_non_negative, check_positive, MaglevError, Result};
 use crate::magnet::law::ForceLawSpec;
-use crate::magnet::table::ForceTable;
+use crate::magnet::table::{ForceTable, TableSpec};
 use crate::magnet::{Coil, CommandKind, CurrentDriver, ForceLaw, Magnet, VoltageCoil};
 
-/// Checks every coefficient of a force law spec and builds it (a table's splines once,
-/// shared); errors name `path`.
+/// Tables already built for this model, so that magnets with the same table share one
+/// (`Arc`) set of spline surfaces.
+#[derive(Default)]
+pub(super) struct TableCache {
+    built: Vec<(TableSpec, Arc<ForceTable>)>,
+}
+
+impl TableCache {
+    /// The law of `spec`, sharing the spline surfaces of an identical table built before.
+    pub(super) fn force_law(&mut self, path: &str, spec: &ForceLawSpec) -> Result<ForceLaw> {
+        let ForceLawSpec::Table(table) = spec else {
+            return force_law(path, spec);
+        };
+        if let Some((_, built)) = self.built.iter().find(|(s, _)| s == table) {
+            return Ok(ForceLaw::Table(Arc::clone(built)));
+        }
+        let built = Arc::new(ForceTable::from_spec(path, table)?);
+        self.built.push((table.clone(), Arc::clone(&built)));
+        Ok(ForceLaw::Table(built))
+    }
+}
+
+/// Checks every coefficient of a force law spec and builds it; errors name `path`.
 pub fn force_law(path: &str, law: &ForceLawSpec) -> Result<ForceLaw> {
     Ok(match law {
         ForceLawSpec::EmPm {

@@ -10,6 +10,9 @@ use crate::error::MaglevError;
 use crate::magnet::law::{ForceLaw, ForceLawSpec, LawSample};
 use crate::model::law_from_spec;
 
+/// Reads one quantity of a sample.
+type Field = fn(&LawSample) -> f64;
+
 /// A force law built by the core from its JSON spec (`{"type": "empm" | "linear" |
 /// "table", …}`), evaluated on arrays.
 #[pyclass(name = "ForceLawCore", module = "maglev._maglev", frozen)]
@@ -54,7 +57,7 @@ impl PyForceLaw {
             .map(|((&i, &c), &y)| self.inner.evaluate(i, c, y))
             .collect();
         let d = PyDict::new(py);
-        let fields: [(&str, fn(&LawSample) -> f64); 12] = [
+        let fields: [(&str, Field); 12] = [
             ("lift", |s| s.lift),
             ("lift_d_current", |s| s.lift_d_current),
             ("lift_d_gap", |s| s.lift_d_gap),
