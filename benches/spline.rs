@@ -12,6 +12,7 @@
 use std::hint::black_box;
 use std::time::Instant;
 
+use _maglev::magnet::table::{ForceTable, TableSpec};
 use _maglev::spline::{not_a_knot, value_slope, Bicubic, Tricubic};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
@@ -73,6 +74,28 @@ impl Grid {
 
     fn tricubic(&self) -> Tricubic {
         Tricubic::new(&self.current, &self.gap, &self.lateral, &self.values3).unwrap()
+    }
+
+    /// A force table on the grid: lift, guidance and flux linkage (three tricubics
+    /// sharing one cell lookup).
+    fn table(&self) -> ForceTable {
+        let guidance = self
+            .values3
+            .iter()
+            .enumerate()
+            .map(|(k, v)| -v * self.lateral[k % self.lateral.len()] / 0.03)
+            .collect();
+        let flux = self.values3.iter().map(|v| 1e-3 * v.sqrt()).collect();
+        let spec = TableSpec {
+            current: self.current.clone(),
+            gap: self.gap.clone(),
+            lateral: Some(self.lateral.clone()),
+            lift: self.values3.clone(),
+            guidance: Some(guidance),
+            flux_linkage: Some(flux),
+            provenance: String::new(),
+        };
+        ForceTable::from_spec("bench", &spec).unwrap()
     }
 
     fn bicubic(&self) -> Bicubic {
@@ -277,9 +300,10 @@ fn report(uniform: &Grid, jittered: &Grid, pts: &[[f64; 3]]) {
     // repeated 7 times in alternation (so a drift of the machine's speed hits all alike);
     // the median of the 7 is reported.
     let rounds = 41;
-    let mut times = vec![Vec::new(); 9];
+    let table = uniform.table();
+    let mut times = vec![Vec::new(); 10];
     for _ in 0..7 {
-        let runs: [f64; 9] = [
+        let runs: [f64; 10] = [
             ns_per_eval(pts, rounds, |p| tri(&t3, p)),
             ns_per_eval(pts, rounds, |p| tri(&t3j, p)),
             ns_per_eval(&path, rounds, |p| tri(&t3, p)),
@@ -289,6 +313,15 @@ fn report(uniform: &Grid, jittered: &Grid, pts: &[[f64; 3]]) {
             ns_per_eval(pts, rounds, |p| trilinear(uniform, p).iter().sum()),
             ns_per_eval(pts, rounds, |p| bilinear(uniform, p).iter().sum()),
             ns_per_eval(few, 3, |p| on_the_fly(uniform, p).iter().sum()),
+            ns_per_eval(pts, rounds, |p| {
+                let s = table.evaluate(p[0], p[1], p[2]);
+                s.lift
+                    + s.d_lift_d_gap
+                    + s.guidance
+                    + s.d_guidance_d_lateral
+                    + s.flux_linkage
+                    + s.d_flux_linkage_d_current
+            }),
         ];
         for (t, r) in times.iter_mut().zip(runs) {
             t.push(r);
@@ -330,12 +363,12 @@ fn report(uniform: &Grid, jittered: &Grid, pts: &[[f64; 3]]) {
         m[5]
     );
     println!(
-        "  plain trilinear (C0), random points                  {:7.1} ns  tricubic / trilinear = {:.2}",
+        "  plain trilinear (C0, searched), random points        {:7.1} ns  tricubic / trilinear = {:.2}",
         m[6],
         m[0] / m[6]
     );
     println!(
-        "  plain bilinear (C0), random points                   {:7.1} ns  bicubic / bilinear = {:.2}",
+        "  plain bilinear (C0, searched), random points         {:7.1} ns  bicubic / bilinear = {:.2}",
         m[7],
         m[3] / m[7]
     );
@@ -343,6 +376,10 @@ fn report(uniform: &Grid, jittered: &Grid, pts: &[[f64; 3]]) {
         "  tensor spline built on the fly from 1-D splines      {:7.0} ns  on the fly / tricubic = {:.0}",
         m[8],
         m[8] / m[0]
+    );
+    println!(
+        "  force table: lift, guidance, flux linkage + partials  {:7.1} ns  (3 tricubics, one lookup)",
+        m[9]
     );
 }
 

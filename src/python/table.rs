@@ -99,8 +99,17 @@ impl PyForceTableCore {
     /// The current [A] within the table at which the lift equals `force` [N] at `gap` [m]
     /// and `lateral` [m] (the smallest on a rising branch, see the core), or None.
     #[pyo3(signature = (force, gap, lateral=0.0))]
-    fn equilibrium_current(&self, force: f64, gap: f64, lateral: f64) -> Option<f64> {
-        self.inner.equilibrium_current(force, gap, lateral)
+    fn equilibrium_current(
+        &self,
+        py: Python<'_>,
+        force: f64,
+        gap: f64,
+        lateral: f64,
+    ) -> PyResult<Option<f64>> {
+        let table = &self.inner;
+        run_detached(py, move || {
+            Ok(table.equilibrium_current(force, gap, lateral))
+        })
     }
 
     /// Where the table comes from.
