@@ -1,5 +1,5 @@
-"""Figures like the seeds': gap and coil-current histories of the four corners, and runs
-through curves.
+"""Figures like the seeds': gap and coil-current histories of the four corners, runs
+through curves, force tables (seed 000 Figs 5–6) and the magnet-model study.
 
 The figures are built on :class:`matplotlib.figure.Figure` directly, not through pyplot: no
 global figure state, no GUI backend, nothing opened on screen, and saving renders with Agg,
@@ -18,7 +18,15 @@ from matplotlib.figure import Figure
 if TYPE_CHECKING:  # pragma: no cover
     from .result import Result
 
-__all__ = ["plot_curve_passage", "plot_eigenvalue_locus", "plot_liftoff", "reference_gap"]
+__all__ = [
+    "plot_curve_passage",
+    "plot_eigenvalue_locus",
+    "plot_force_surface",
+    "plot_force_vs_current",
+    "plot_liftoff",
+    "plot_magnet_models",
+    "reference_gap",
+]
 
 
 def reference_gap(reference: Any, t: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
@@ -257,4 +265,266 @@ def plot_curve_passage(
             ax.legend(fontsize=7, loc="best")
     if path is not None:
         fig.savefig(path, dpi=dpi)
+    return fig
+
+
+# ---- magnets: force tables and the magnet-model study ------------------------------------------
+def _lift_at_zero_lateral(table: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Current knots [A], gap knots [m] and lift [N] (n_i, n_c) of a table at lateral 0."""
+    lift = np.asarray(table.lift)
+    if lift.ndim == 3:
+        lateral = np.asarray(table.lateral)
+        if lateral[0] > 0.0 or lateral[-1] < 0.0:
+            raise ValueError(
+                f"the table's lateral axis {lateral[0]}…{lateral[-1]} m does not contain 0"
+            )
+        lift = np.asarray(table.force(table.current[:, None], table.gap[None, :], 0.0))
+    return np.asarray(table.current), np.asarray(table.gap), lift
+
+
+def plot_force_surface(
+    table: Any,
+    path: str | os.PathLike | None = None,
+    *,
+    n: int = 81,
+    title: str | None = None,
+    dpi: float = 150.0,
+) -> Figure:
+    """The lift surface F(current, gap) of a force table at lateral offset 0, like seed 000
+    Fig. 6: a 3-D surface (left) and filled contours with labelled isolines (right), both
+    from the core's spline interpolation on an ``n`` × ``n`` grid over the table's range,
+    with the table's knots marked on the contour map.
+
+    Parameters
+    ----------
+    table : maglev.tables.ForceTable
+        The table (a lateral axis, if any, must contain 0).
+    path : path-like, optional
+        Save the figure there (format from the suffix); default not saved.
+    n : int, default 81
+        Samples per axis of the interpolated surface.
+    title : str, optional
+        Figure title; default names the table's grid.
+    dpi : float, default 150
+        Resolution when saving [dots per inch].
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    current, gap, lift = _lift_at_zero_lateral(table)
+    i = np.linspace(current[0], current[-1], int(n))
+    c = np.linspace(gap[0], gap[-1], int(n))
+    force = np.asarray(table.force(i[:, None], c[None, :], 0.0)) * 1e-3  # kN, (n_i, n_c)
+    ii, cc = np.meshgrid(i, c * 1e3, indexing="ij")
+    fig = Figure(figsize=(12.0, 5.0), layout="constrained")
+    ax3 = fig.add_subplot(1, 2, 1, projection="3d")
+    ax3.plot_surface(ii, cc, force, cmap="viridis", linewidth=0, antialiased=True)
+    ax3.set_xlabel("coil current [A]")
+    ax3.set_ylabel("air gap [mm]")
+    ax3.set_zlabel("lift force [kN]")
+    ax3.view_init(elev=25.0, azim=-130.0)
+    ax = fig.add_subplot(1, 2, 2)
+    from matplotlib.ticker import MaxNLocator
+
+    levels = MaxNLocator(nbins=20, steps=[1, 2, 5, 10]).tick_values(0.0, float(np.max(force)))
+    filled = ax.contourf(ii, cc, force, levels=levels, cmap="viridis")
+    lines = ax.contour(ii, cc, force, levels=levels[2::2], colors="k", linewidths=0.6)
+    ax.clabel(lines, fmt="%g kN", fontsize=7)
+    ki, kc = np.meshgrid(current, gap * 1e3, indexing="ij")
+    ax.plot(ki.ravel(), kc.ravel(), ".", color="w", ms=1.5, alpha=0.7)
+    ax.set_xlabel("coil current [A]")
+    ax.set_ylabel("air gap [mm]")
+    ax.set_title("lift force [kN]; table knots ·", fontsize="medium")
+    fig.colorbar(filled, ax=ax, label="lift force [kN]")
+    lateral = "" if np.asarray(table.lift).ndim == 2 else " at lateral offset 0"
+    fig.suptitle(
+        title or f"Force table: lift F(current, gap){lateral}, {current.size} × {gap.size} knots"
+    )
+    if path is not None:
+        fig.savefig(os.fspath(path), dpi=dpi)
+    return fig
+
+
+def plot_force_vs_current(
+    table: Any,
+    gaps: Any = (6e-3, 8e-3, 10e-3, 12e-3),
+    path: str | os.PathLike | None = None,
+    *,
+    magnet: Any = None,
+    title: str | None = None,
+    dpi: float = 150.0,
+) -> Figure:
+    """Lift force against coil current at fixed gaps, lateral offset 0, like seed 000
+    Fig. 5: the table (spline, solid; knots as dots where a gap is a knot) and, with
+    ``magnet``, the unsaturated closed form ``μ0 N² A i²/(4 c²)`` (dashed) with N =
+    ``magnet.turns`` and A = ``magnet.pole_area`` (one pole face) for comparison.
+
+    Parameters
+    ----------
+    table : maglev.tables.ForceTable
+        The table.
+    gaps : sequence of float, default (6e-3, 8e-3, 10e-3, 12e-3)
+        Gaps [m] of the curves, inside the table's gap range.
+    path : path-like, optional
+        Save the figure there; default not saved.
+    magnet : maglev.magnetics.UCoreMagnet, optional
+        The magnet whose unsaturated closed form is drawn (e.g.
+        ``maglev.magnetics.ems_u_magnet()`` for the ``"ems_u_magnet"`` table); default None
+        (not drawn).
+    title : str, optional
+        Figure title.
+    dpi : float, default 150
+        Resolution when saving [dots per inch].
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    current, gap_knots, lift = _lift_at_zero_lateral(table)
+    gaps = np.atleast_1d(np.asarray(gaps, dtype=float))
+    low, high = gap_knots[0], gap_knots[-1]
+    bad = gaps[(gaps < low) | (gaps > high)]
+    if bad.size:
+        raise ValueError(f"gaps {bad.tolist()} m: outside the table's gap range {low}…{high} m")
+    i = np.linspace(current[0], current[-1], 200)
+    fig = Figure(figsize=(8.0, 5.5), layout="constrained")
+    ax = fig.add_subplot()
+    mu0 = 4e-7 * np.pi
+    top = 0.0
+    for k, c in enumerate(gaps):
+        color = f"C{k % 10}"
+        f = np.asarray(table.force(i, c, 0.0)) * 1e-3
+        top = max(top, float(np.max(f)))
+        ax.plot(i, f, color=color, lw=1.6, label=f"{c * 1e3:g} mm, table")
+        on_knot = np.flatnonzero(np.isclose(gap_knots, c, rtol=0.0, atol=1e-9))
+        if on_knot.size:
+            ax.plot(current, lift[:, on_knot[0]] * 1e-3, "o", color=color, ms=3)
+        if magnet is not None:
+            closed = mu0 * magnet.turns**2 * magnet.pole_area * i**2 / (4.0 * c * c) * 1e-3
+            ax.plot(i, closed, color=color, ls="--", lw=1.0, label=f"{c * 1e3:g} mm, unsaturated")
+    ax.set_ylim(0.0, 1.15 * top)
+    ax.set_xlim(float(i[0]), float(i[-1]))
+    ax.set_xlabel("coil current [A]")
+    ax.set_ylabel("lift force [kN]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(**_LEGEND)
+    note = ""
+    if magnet is not None:
+        note = f"; dashed: μ0N²Ai²/(4c²), N = {magnet.turns:g}, A = {magnet.pole_area:.4g} m²"
+    ax.set_title(f"table: solid (knots ●){note}", fontsize="small")
+    fig.suptitle(title or "Lift force against current at fixed gaps (lateral offset 0)")
+    if path is not None:
+        fig.savefig(os.fspath(path), dpi=dpi)
+    return fig
+
+
+_LAW_COLORS = {"empm": "tab:blue", "table": "tab:orange", "linear": "tab:green"}
+_COIL_STYLES = {"current": "-", "voltage": "--"}
+
+
+def plot_magnet_models(
+    study: Any, path: str | os.PathLike | None = None, *, dpi: float = 150.0
+) -> Figure:
+    """The magnet-model study (:func:`maglev.scenarios.magnet_model_study`): gap (with the
+    reference), coil current and coil voltage of front_left for every run, around the
+    lift-off (left column) and the landing (right column). Colour: force law; line style:
+    coil (solid current driver, dashed voltage coil). The voltage panel shows the voltage
+    coil's applied voltage and, thin dotted, the voltage ``R i + dψ/dt`` the ideal driver's
+    current history would need from the same coil. When the study ran both laws on a coil,
+    a last row shows the force law's effect alone: table current minus EM-PM-law current
+    on that coil [A].
+
+    Parameters
+    ----------
+    study : maglev.scenarios.magnets.MagnetModelStudy
+        The study.
+    path : str or path-like, optional
+        Save the figure there (format from the suffix); default not saved.
+    dpi : float, default 150
+        Resolution when saving [dots per inch].
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    t_up = study.meta["t_up"]
+    t_down = study.meta["t_down"]
+    spans = ((t_up[0] - 0.15, t_up[1] + 0.35), (t_down[0] - 0.35, t_down[1] + 0.35))
+    by = {(c.force_law, c.coil): c for c in study.cases}
+    pairs = [
+        coil for coil in ("current", "voltage") if ("empm", coil) in by and ("table", coil) in by
+    ]
+    rows = 4 if pairs else 3
+    fig = Figure(figsize=(12.0, 2.6 * rows + 0.6), layout="constrained")
+    axes = fig.subplots(rows, 2, sharey="row", squeeze=False)
+    supply = study.findings.get("supply_voltage_V")
+    for col, (t0, t1) in enumerate(spans):
+        ax_g, ax_i, ax_u = axes[:3, col]
+        for case in study.cases:
+            r = case.result
+            sel = (r.t >= t0) & (r.t <= t1)
+            color = _LAW_COLORS.get(case.force_law, "k")
+            ls = _COIL_STYLES.get(case.coil, "-")
+            ax_g.plot(r.t[sel], r.gap[sel, 0] * 1e3, color=color, ls=ls, lw=1.3, label=case.label)
+            ax_i.plot(r.t[sel], r.current[sel, 0], color=color, ls=ls, lw=1.3, label=case.label)
+            if case.coil == "voltage":
+                ax_u.plot(r.t[sel], r.voltage[sel, 0], color=color, ls=ls, lw=1.3, label=case.label)
+            else:
+                ax_u.plot(
+                    r.t[sel],
+                    case.required_voltage[sel, 0],
+                    color=color,
+                    ls=":",
+                    lw=1.0,
+                    label=f"{case.label}: R i + dψ/dt needed",
+                )
+        first = study.cases[0].result
+        sel = (first.t >= t0) & (first.t <= t1)
+        ref = reference_gap(first.meta.get("reference"), first.t[sel])
+        if ref is not None:
+            ax_g.plot(ref[0], ref[1] * 1e3, color="k", lw=0.8, ls="-.", label="reference")
+        if pairs:
+            ax_d = axes[3, col]
+            for coil in pairs:
+                a, b = by[("empm", coil)].result, by[("table", coil)].result
+                n = min(a.t.size, b.t.size)
+                sel = (a.t[:n] >= t0) & (a.t[:n] <= t1)
+                diff = b.current[:n, 0] - a.current[:n, 0]
+                ax_d.plot(
+                    a.t[:n][sel],
+                    diff[sel],
+                    color="k" if coil == "current" else "tab:red",
+                    ls=_COIL_STYLES[coil],
+                    lw=1.1,
+                    label=f"table − EM-PM law, {coil} {'driver' if coil == 'current' else 'coil'}",
+                )
+            ax_d.axhline(0.0, color="0.5", lw=0.6)
+        for ax in axes[:, col]:
+            ax.grid(True, alpha=0.3)
+            ax.set_xlim(t0, t1)
+        axes[-1, col].set_xlabel("time [s]")
+        ax_g.set_title("lift-off" if col == 0 else "landing", fontsize="medium")
+    axes[0, 0].set_ylabel("air gap, front_left [mm]")
+    axes[1, 0].set_ylabel("coil current [A]")
+    axes[2, 0].set_ylabel("coil voltage [V]")
+    axes[0, 1].legend(**_LEGEND)
+    axes[2, 1].legend(**_LEGEND)
+    if pairs:
+        axes[3, 0].set_ylabel("current difference [A]")
+        axes[3, 1].legend(**_LEGEND)
+    if supply is not None:
+        axes[2, 1].annotate(
+            f"supply ±{supply:g} V (off scale)",
+            xy=(0.98, 0.95),
+            xycoords="axes fraction",
+            ha="right",
+            va="top",
+            fontsize="small",
+        )
+    fig.suptitle(
+        "Conveyor lift-off: analytic EM-PM law vs force table, current driver vs voltage coil"
+    )
+    if path is not None:
+        fig.savefig(os.fspath(path), dpi=dpi)
     return fig

@@ -1,6 +1,7 @@
 """Ready-made studies from the seed papers."""
 
 from maglev.scenarios.conveyor import ConveyorDesign, TrackRun, conveyor_liftoff, liftoff_model
+from maglev.scenarios.magnets import MagnetModelStudy, magnet_model_study
 from maglev.scenarios.running import (
     RunningStudy,
     conveyor_running,
@@ -26,5 +27,7 @@ __all__ = [
     "TrackRun",
     "conveyor_liftoff",
     "liftoff_model",
+    "MagnetModelStudy",
+    "magnet_model_study",
     "secondary_stiffness_sweep",
 ]
