@@ -686,8 +686,6 @@ fn voltage_coil_energy_balance_with_the_supply_clipping() {
 }
 
 #[test]
-#[ignore = "bug: at the current limit the chopper applies R i, so a back-EMF still drives the \
-            current past the limit (src/magnet/coil.rs, VoltageCoil::applied_voltage)"]
 fn voltage_coil_current_limit_holds_the_current() {
     // `VoltageCoil::current_limit`: "at |i| >= limit the chopper applies no more voltage
     // that would drive |i| further than the resistive drop R i (the current holds)". A

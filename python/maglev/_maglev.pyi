@@ -209,3 +209,13 @@ class ForceTableCore:
     def has_guidance(self) -> bool: ...
     @property
     def has_flux_linkage(self) -> bool: ...
+
+class ProfileCore:
+    """A rail profile on the uniform grid ``s0 + i·spacing`` [m], the core's C2 not-a-knot
+    spline (what a rail's ``vertical_profile``/``lateral_profile`` is in a model)."""
+
+    def __init__(self, s0: float, spacing: float, values: list[float]) -> None: ...
+    def evaluate(
+        self, s: npt.NDArray[np.float64]
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+        """Value [m] and slope [m/m] at each ``s`` [m]; InvalidParameterError off the grid."""

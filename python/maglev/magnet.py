@@ -289,7 +289,8 @@ class VoltageCoil:
     ``u = R i + dψ/dt`` with the flux linkage ψ of the magnet's force law, so the
     incremental inductance ∂ψ/∂i and the back-EMF of the segments' gap and lateral rates
     come from the law. The chopper clips the voltage to ±``supply_voltage`` and, at
-    ``|i| ≥ current_limit``, applies no voltage beyond ``R i`` (the current holds).
+    ``|i| ≥ current_limit``, applies no voltage beyond the one that holds the current
+    (``R i`` plus the back-EMF).
 
     Attributes
     ----------

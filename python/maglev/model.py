@@ -910,14 +910,14 @@ class TrackRail:
         """The face point ``P(s)`` (n, 3) [m, world] and the rail frame (n, 3, 3) — columns
         the tangent, the in-face direction and the gap normal, ``R(s)·R_x(roll)`` — at track
         coordinates ``s`` [m] of ``alignment`` (the model's guideway), with the profiles
-        interpolated as the core does (C2 not-a-knot spline on the spec's grid).
+        interpolated by the core's profile spline (C2 not-a-knot on the spec's grid).
 
         Raises
         ------
         maglev.InvalidParameterError
             If an ``s`` lies off the alignment or off a profile.
         """
-        from scipy.interpolate import CubicSpline
+        from maglev._maglev import ProfileCore
 
         s = np.atleast_1d(np.asarray(s, dtype=float))
         origins, rotations = alignment.track_frame(s)
@@ -934,7 +934,8 @@ class TrackRail:
                     f"rails[{self.name}].{attr}: s must lie within [{knots[0]}, {knots[-1]}] "
                     f"m, got [{s.min()}, {s.max()}]"
                 )
-            offsets[attr] = CubicSpline(knots, grid["values"], bc_type="not-a-knot")(s)
+            core = ProfileCore(grid["s0"], grid["spacing"], list(grid["values"]))
+            offsets[attr] = core.evaluate(np.ascontiguousarray(s))[0]
         left, up = rotations[:, :, 1], rotations[:, :, 2]
         points = (
             origins

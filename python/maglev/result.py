@@ -17,7 +17,7 @@ attribute              shape       unit       meaning
 ``voltage``            (n, m)      V          voltage across the coil (0: ideal driver)
 ``force``              (n, m)      N          total magnet force (attraction > 0)
 ``guidance_force``     (n, m)      N          total lateral force along the rail's lateral axis
-``lateral``            (n, m)      m          sensor lateral offset from the rail centre line
+``lateral``            (n, m)      m          sensor lateral offset from the rail centre line (*)
 ``position``           (n, 3)      m          main body (body 0) origin, world frame
 ``quaternion``         (n, 4)      –          main body attitude [w, x, y, z], body→world
 ``velocity``           (n, 3)      m/s        main body origin velocity, world frame
@@ -26,6 +26,9 @@ attribute              shape       unit       meaning
 ``euler``              (n, 3)      rad        main body [roll, pitch, yaw], ZYX convention
 ``stop_force``         (n, s)      N          force of each unilateral stop
 =====================  ==========  =========  =========================================
+
+(*) computed for magnets whose law has guidance or whose coil is voltage-driven, and on
+track rails; 0 otherwise.
 
 ``bodies`` maps each body name to a dict with the per-body arrays ``position``,
 ``quaternion``, ``velocity``, ``angular_velocity``, ``acceleration`` and ``euler`` (same

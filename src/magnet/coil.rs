@@ -38,8 +38,8 @@ pub struct VoltageCoil {
     pub resistance: f64,
     /// Chopper supply voltage [V], > 0: the applied voltage is clipped to `±supply_voltage`.
     pub supply_voltage: f64,
-    /// Current limit [A] (`+∞`: none): at `|i| ≥ limit` the chopper applies no more voltage
-    /// that would drive `|i|` further than the resistive drop `R i` (the current holds).
+    /// Current limit [A] (`+∞`: none): at `|i| ≥ limit` the chopper applies no voltage
+    /// beyond the one that holds the current (`R i + e`, resistive drop and back-EMF).
     pub current_limit: f64,
     /// Gain [V/A] of the chopper's inner current loop when the controller commands a
     /// current: `u = R i_ref + g (i_ref − i)`. Needed with a current-commanding controller.
@@ -48,11 +48,13 @@ pub struct VoltageCoil {
 
 impl VoltageCoil {
     /// The voltage [V] the chopper applies for a voltage command `command` [V] at the coil
-    /// current `current` [A]: clipped to the supply and held at the current limit.
+    /// current `current` [A] and back-EMF `back_emf` [V]: clipped to the supply, and at the
+    /// current limit no more than what holds the current there.
     #[inline]
-    pub fn applied_voltage(&self, command: f64, current: f64) -> f64 {
-        let mut u = command.clamp(-self.supply_voltage, self.supply_voltage);
-        let hold = self.resistance * current;
+    pub fn applied_voltage(&self, command: f64, current: f64, back_emf: f64) -> f64 {
+        let supply = self.supply_voltage;
+        let mut u = command.clamp(-supply, supply);
+        let hold = (self.resistance * current + back_emf).clamp(-supply, supply);
         let beyond_upper = current >= self.current_limit && u > hold;
         let beyond_lower = current <= -self.current_limit && u < hold;
         if beyond_upper || beyond_lower {
@@ -144,7 +146,7 @@ impl Coil {
                         v.resistance * command + gain * (command - current)
                     }
                 };
-                let voltage = v.applied_voltage(command_voltage, current);
+                let voltage = v.applied_voltage(command_voltage, current, back_emf);
                 CoilOutput {
                     current_rate: v.current_rate(voltage, current, back_emf, inductance),
                     voltage,
@@ -166,13 +168,15 @@ mod tests {
             current_limit: 50.0,
             current_loop_gain: None,
         };
-        assert_eq!(coil.applied_voltage(500.0, 10.0), 300.0);
-        assert_eq!(coil.applied_voltage(-500.0, 10.0), -300.0);
-        assert_eq!(coil.applied_voltage(100.0, 50.0), 50.0);
-        assert_eq!(coil.applied_voltage(-100.0, 50.0), -100.0);
-        // At the limit the current holds: rate 0 without back-EMF.
-        let rate = coil.current_rate(coil.applied_voltage(100.0, 50.0), 50.0, 0.0, 0.1);
-        assert_eq!(rate, 0.0);
+        assert_eq!(coil.applied_voltage(500.0, 10.0, 0.0), 300.0);
+        assert_eq!(coil.applied_voltage(-500.0, 10.0, 0.0), -300.0);
+        assert_eq!(coil.applied_voltage(100.0, 50.0, 0.0), 50.0);
+        assert_eq!(coil.applied_voltage(-100.0, 50.0, 0.0), -100.0);
+        // At the limit the current holds, back-EMF and all: rate 0.
+        for e in [0.0, 20.0, -20.0] {
+            let u = coil.applied_voltage(100.0, 50.0, e);
+            assert_eq!(coil.current_rate(u, 50.0, e, 0.1), 0.0);
+        }
     }
 
     #[test]
