@@ -8,6 +8,9 @@ use super::errors::{run_detached, to_pyerr};
 use crate::error::MaglevError;
 use crate::guideway::Profile;
 
+/// Values and slopes at each `s`.
+type ValueSlope<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
 /// A profile on the uniform grid `s_i = s0 + i·spacing` [m] (C2 not-a-knot spline),
 /// exactly as a rail's `vertical_profile` or `lateral_profile` in a model.
 #[pyclass(name = "ProfileCore", module = "maglev._maglev", frozen)]
@@ -29,7 +32,7 @@ impl PyProfile {
         &self,
         py: Python<'py>,
         s: PyReadonlyArray1<'py, f64>,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    ) -> PyResult<ValueSlope<'py>> {
         let s = s.as_slice()?;
         let mut value = Vec::with_capacity(s.len());
         let mut slope = Vec::with_capacity(s.len());
