@@ -5,10 +5,85 @@ use nalgebra::Vector3;
 
 use crate::control::Measurement;
 use crate::integrate::OdeSystem;
-use crate::magnet::{CommandKind, GapFrame, Magnet};
+use crate::magnet::gap::PointGap;
+use crate::magnet::law::SegmentLaw;
+use crate::magnet::{CommandKind, ForceLaw, GapFrame, Magnet};
 use crate::model::Model;
 use crate::multibody::{BodyScratch, Contact};
 use crate::state::{MagnetScratch, StopScratch, Workspace};
+
+/// What a magnet's pole-face segments add up to.
+struct SegmentTotals {
+    lift: f64,
+    guidance: f64,
+    force: Vector3<f64>,
+    moment: Vector3<f64>,
+    min_gap: f64,
+    on_rail: bool,
+    inductance: f64,
+    back_emf: f64,
+    clamped: u8,
+}
+
+/// Forces (body coordinates, at the body origin), flux-linkage partials and gaps of a
+/// magnet's segments at the coil current `current` [A], looked up on `frame` from the
+/// magnet's body; the middle segment of an odd split reuses the sensor's lookup.
+#[inline]
+fn segments<L: SegmentLaw + ?Sized>(
+    law: &L,
+    m: &Magnet,
+    current: f64,
+    (frame, body, sensor): (&GapFrame, &BodyScratch, &PointGap),
+) -> SegmentTotals {
+    let own_sensor = m.sensor_body == m.body;
+    let share = m.segment_share;
+    let mut t = SegmentTotals {
+        lift: 0.0,
+        guidance: 0.0,
+        force: Vector3::zeros(),
+        moment: Vector3::zeros(),
+        min_gap: f64::INFINITY,
+        on_rail: true,
+        inductance: 0.0,
+        back_emf: 0.0,
+        clamped: 0,
+    };
+    for p in &m.segment_points {
+        let at_sensor = own_sensor && *p == m.sensor_point;
+        let segment_force = if m.full_segments {
+            let g = if at_sensor {
+                *sensor
+            } else {
+                frame.point(p, body)
+            };
+            let s = law.dynamics(current, g.gap, g.lateral);
+            t.lift += share * s.lift;
+            t.guidance += share * s.guidance;
+            t.inductance += share * s.flux_d_current;
+            t.back_emf += share * (s.flux_d_gap * g.rate + s.flux_d_lateral * g.lateral_rate);
+            t.clamped |= s.clamped;
+            t.min_gap = t.min_gap.min(g.gap);
+            t.on_rail &= g.on_rail;
+            (g.normal * s.lift + g.lateral_axis * s.guidance) * share
+        } else {
+            let (c, normal, covered) = if at_sensor {
+                (sensor.gap, sensor.normal, sensor.on_rail)
+            } else {
+                frame.segment(p, body)
+            };
+            let (lift, segment_clamped) = law.lift(current, c);
+            let f = lift * share;
+            t.lift += f;
+            t.clamped |= segment_clamped;
+            t.min_gap = t.min_gap.min(c);
+            t.on_rail &= covered;
+            normal * f
+        };
+        t.force += segment_force;
+        t.moment += p.cross(&segment_force);
+    }
+    t
+}
 
 impl Model {
     /// Writes `ẏ = f(t, y)` into `y_rate`, leaving every evaluated quantity (gaps, forces,
@@ -115,7 +190,7 @@ impl Model {
     ) -> MagnetScratch {
         let x_offset = self.layout.x_offset();
         let rail = &self.rails[m.rail];
-        let frame_of = if m.full_segments {
+        let frame_of = if m.lateral_law {
             GapFrame::with_lateral
         } else {
             GapFrame::new
@@ -146,53 +221,23 @@ impl Model {
             }
             None => (0.0, CommandKind::Current),
         };
-        let mut lift_total = 0.0;
-        let mut guidance_total = 0.0;
-        let mut force = Vector3::zeros();
-        let mut moment = Vector3::zeros();
-        let mut min_gap = f64::INFINITY;
-        let mut on_rail = true;
-        let mut inductance = 0.0;
-        let mut back_emf = 0.0;
-        let mut clamped = 0u8;
-        for p in &m.segment_points {
-            // The middle segment of an odd split sits at the sensor: no second lookup.
-            let at_sensor = own_sensor && *p == m.sensor_point;
-            let segment_force = if m.full_segments {
-                let g = if at_sensor {
-                    sensor
-                } else {
-                    frame.point(p, &bodies[m.body])
-                };
-                let s = m
-                    .law
-                    .evaluate(current, g.gap, g.lateral)
-                    .scaled(m.segment_share);
-                lift_total += s.lift;
-                guidance_total += s.guidance;
-                inductance += s.flux_d_current;
-                back_emf += s.flux_d_gap * g.rate + s.flux_d_lateral * g.lateral_rate;
-                clamped |= s.clamped;
-                min_gap = min_gap.min(g.gap);
-                on_rail &= g.on_rail;
-                g.normal * s.lift + g.lateral_axis * s.guidance
-            } else {
-                let (c, normal, covered) = if at_sensor {
-                    (sensor.gap, sensor.normal, sensor.on_rail)
-                } else {
-                    frame.segment(p, &bodies[m.body])
-                };
-                let (lift, segment_clamped) = m.law.lift(current, c);
-                let f = lift * m.segment_share;
-                lift_total += f;
-                clamped |= segment_clamped;
-                min_gap = min_gap.min(c);
-                on_rail &= covered;
-                normal * f
-            };
-            force += segment_force;
-            moment += p.cross(&segment_force);
-        }
+        // One dispatch on the law per magnet, not per segment: a loop per law kind.
+        let body = &bodies[m.body];
+        let totals = match &m.law {
+            ForceLaw::Table(table) => segments(&**table, m, current, (&frame, body, &sensor)),
+            law => segments(law, m, current, (&frame, body, &sensor)),
+        };
+        let SegmentTotals {
+            lift: lift_total,
+            guidance: guidance_total,
+            force,
+            moment,
+            min_gap,
+            on_rail,
+            inductance,
+            back_emf,
+            clamped,
+        } = totals;
         let coil = m
             .coil
             .evaluate(command, kind, current, back_emf, inductance);
@@ -269,14 +314,25 @@ impl Model {
         );
     }
 
-    /// Normalises the quaternions of `y` in place.
+    /// Normalises the quaternions of `y` in place and sets entries smaller than
+    /// [`NEGLIGIBLE_STATE`] to exactly 0 (a coil current or a velocity decaying towards 0
+    /// would otherwise pass through subnormal numbers, whose arithmetic is ~100× slower).
     pub fn project_inplace(&self, y: &mut [f64]) {
         for b in &self.tree.bodies {
             let qo = b.q_offset;
             b.joint.normalize_q_inplace(&mut y[qo..qo + b.joint.nq()]);
         }
+        for v in y.iter_mut() {
+            if v.abs() < NEGLIGIBLE_STATE {
+                *v = 0.0;
+            }
+        }
     }
 }
+
+/// State entries below this magnitude [SI units] are zero after every step: far below any
+/// physical resolution, and their squares and cubes stay clear of the subnormal range.
+pub const NEGLIGIBLE_STATE: f64 = 1e-100;
 
 impl OdeSystem for Model {
     type Workspace = Workspace;

@@ -152,64 +152,6 @@ class ForceLawCore:
     @property
     def has_lateral(self) -> bool: ...
 
-class ForceTableCore:
-    """A force table validated and interpolated by the core: C2 not-a-knot spline surfaces,
-    bicubic in (current, gap) or tricubic in (current, gap, lateral). A lateral grid
-    starting at exactly 0 is mirrored to negative offsets (lift and flux linkage even,
-    guidance odd). Guidance is the force on the magnet along +lateral (to the left):
-    restoring, i.e. negative for a positive offset of the magnet relative to the rail."""
-
-    def __init__(self, spec_json: str) -> None:
-        """``spec_json``: ``current`` [A], ``gap`` [m], optional ``lateral`` [m] knots
-        (strictly increasing, ≥ 2 each), ``lift`` [N], optional ``guidance`` [N] (needs
-        ``lateral``) and ``flux_linkage`` [Wb], flat in C order of shape (n_current,
-        n_gap[, n_lateral]); ``provenance`` (text, default ""). Unknown keys are refused.
-
-        Raises InvalidParameterError naming the item, e.g. ``table.gap[3]`` (with its value
-        and allowed range) or ``table.lift[17]`` (with its grid point); ModelError for
-        unreadable JSON or guidance without lateral knots."""
-
-    def evaluate(
-        self,
-        current: npt.NDArray[np.float64],
-        gap: npt.NDArray[np.float64],
-        lateral: npt.NDArray[np.float64],
-    ) -> dict[str, npt.NDArray[Any]]:
-        """Equal-length 1-D arrays of current [A], gap [m], lateral offset [m] (broadcast
-        by the caller; ignored without a lateral axis) → 1-D arrays ``lift``,
-        ``guidance`` [N], ``flux_linkage`` [Wb] and their partials ``d_lift_d_current``,
-        ``d_lift_d_gap``, ``d_lift_d_lateral``, ``d_guidance_d_*``,
-        ``d_flux_linkage_d_*`` (0 where the table has no such quantity), and the boolean
-        ``out_of_range``: some coordinate was outside the table and clamped to its edge
-        (never extrapolated; the partial along a clamped axis is then 0).
-
-        Raises InvalidParameterError if the lengths differ."""
-
-    def equilibrium_current(
-        self, force: float, gap: float, lateral: float = 0.0
-    ) -> float | None:
-        """Current [A] in the table at which lift = ``force`` [N] at ``gap`` [m] and
-        ``lateral`` [m]: the smallest in magnitude on a branch where lift rises with
-        current (else the smallest); None if there is none or gap/lateral is outside."""
-
-    @property
-    def provenance(self) -> str: ...
-    @property
-    def current_range(self) -> tuple[float, float]:
-        """First and last current knot [A]."""
-    @property
-    def gap_range(self) -> tuple[float, float]:
-        """First and last gap knot [m]."""
-    @property
-    def lateral_range(self) -> tuple[float, float] | None:
-        """First and last lateral knot [m] after mirroring; None without lateral knots."""
-    @property
-    def has_lateral(self) -> bool: ...
-    @property
-    def has_guidance(self) -> bool: ...
-    @property
-    def has_flux_linkage(self) -> bool: ...
-
 class ProfileCore:
     """A rail profile on the uniform grid ``s0 + i·spacing`` [m], the core's C2 not-a-knot
     spline (what a rail's ``vertical_profile``/``lateral_profile`` is in a model)."""

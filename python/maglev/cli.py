@@ -212,21 +212,10 @@ def _conveyor_liftoff(**overrides):
 
 
 def _load_table(source: str):
-    """A ForceTable from a packaged name or a .csv/.npz path (ValueError if neither)."""
-    from maglev.tables import PACKAGED_TABLES, ForceTable
+    """A ForceTable from a packaged name or a .csv/.npz path."""
+    from maglev.tables import ForceTable
 
-    if source in PACKAGED_TABLES:
-        return ForceTable.packaged(source)
-    path = Path(source)
-    suffix = path.suffix.lower()
-    if suffix not in (".csv", ".npz"):
-        raise ValueError(
-            f"force table {source!r}: not a packaged table ({', '.join(PACKAGED_TABLES)}) "
-            "nor a .csv or .npz file"
-        )
-    if not path.is_file():
-        raise ValueError(f"force table {source!r}: no such file")
-    return ForceTable.from_csv(path) if suffix == ".csv" else ForceTable.from_npz(path)
+    return ForceTable.load(source)
 
 
 def _table_overrides(args: argparse.Namespace) -> dict:

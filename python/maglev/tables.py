@@ -346,6 +346,29 @@ class ForceTable(_CoreLaw):
         np.savez(Path(path), provenance=np.array(self.provenance), **arrays)
 
     @classmethod
+    def load(cls, source) -> ForceTable:
+        """A table from a packaged name (see :data:`PACKAGED_TABLES`) or a ``.csv`` or
+        ``.npz`` file path.
+
+        Raises
+        ------
+        maglev.InvalidParameterError
+            If ``source`` is neither, or the file does not exist.
+        """
+        if isinstance(source, str) and source in PACKAGED_TABLES:
+            return cls.packaged(source)
+        path = Path(source)
+        suffix = path.suffix.lower()
+        if suffix not in (".csv", ".npz"):
+            raise InvalidParameterError(
+                f"force table {str(source)!r}: not a packaged table "
+                f"({', '.join(PACKAGED_TABLES)}) nor a .csv or .npz file"
+            )
+        if not path.is_file():
+            raise InvalidParameterError(f"force table {str(source)!r}: no such file")
+        return cls.from_csv(path) if suffix == ".csv" else cls.from_npz(path)
+
+    @classmethod
     def packaged(cls, name: str) -> ForceTable:
         """A table shipped with maglev by name: ``"ems_u_magnet"`` (seed 000's U-magnet,
         generated) or ``"empm_conveyor"`` (the EM-PM conveyor magnet, generated)."""

@@ -71,6 +71,60 @@ impl LawSample {
     }
 }
 
+/// What the time loop needs of a law at one segment: the forces and the flux linkage's
+/// partials (incremental inductance and back-EMF coefficients), without the forces'
+/// partials that only linearisation uses.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct LawDynamics {
+    /// Lift (attraction) force [N].
+    pub lift: f64,
+    /// Guidance force [N].
+    pub guidance: f64,
+    /// Incremental inductance ∂ψ/∂current [H].
+    pub flux_d_current: f64,
+    /// ∂ψ/∂gap [Wb/m].
+    pub flux_d_gap: f64,
+    /// ∂ψ/∂lateral [Wb/m].
+    pub flux_d_lateral: f64,
+    /// Table axes clamped (bits of [`LawSample::clamped`]).
+    pub clamped: u8,
+}
+
+/// What the time loop asks of a law per pole-face segment (implemented by [`ForceLaw`] and
+/// by [`ForceTable`], so that the segment loop is compiled once per law kind).
+pub trait SegmentLaw {
+    /// Lift [N] at `current` [A] and `gap` [m] without lateral offset, and the clamped
+    /// table axes (bits of [`LawSample::clamped`]).
+    fn lift(&self, current: f64, gap: f64) -> (f64, u8);
+    /// Forces and flux-linkage partials at `current` [A], `gap` [m], `lateral` [m].
+    fn dynamics(&self, current: f64, gap: f64, lateral: f64) -> LawDynamics;
+}
+
+impl SegmentLaw for ForceLaw {
+    #[inline]
+    fn lift(&self, current: f64, gap: f64) -> (f64, u8) {
+        ForceLaw::lift(self, current, gap)
+    }
+
+    #[inline]
+    fn dynamics(&self, current: f64, gap: f64, lateral: f64) -> LawDynamics {
+        ForceLaw::dynamics(self, current, gap, lateral)
+    }
+}
+
+impl SegmentLaw for ForceTable {
+    #[inline]
+    fn lift(&self, current: f64, gap: f64) -> (f64, u8) {
+        let (lift, [c_current, c_gap, c_lateral]) = ForceTable::lift(self, current, gap, 0.0);
+        (lift, clamped_bits(c_current, c_gap, c_lateral))
+    }
+
+    #[inline]
+    fn dynamics(&self, current: f64, gap: f64, lateral: f64) -> LawDynamics {
+        ForceTable::dynamics(self, current, gap, lateral)
+    }
+}
+
 /// Table axis bits of [`LawSample::clamped`].
 pub const CLAMPED_CURRENT: u8 = 1;
 /// Gap axis bit.
@@ -234,9 +288,46 @@ impl ForceLaw {
                     flux_d_current: s.d_flux_linkage_d_current,
                     flux_d_gap: s.d_flux_linkage_d_gap,
                     flux_d_lateral: s.d_flux_linkage_d_lateral,
-                    clamped: (u8::from(c_current) * CLAMPED_CURRENT)
-                        | (u8::from(c_gap) * CLAMPED_GAP)
-                        | (u8::from(c_lateral) * CLAMPED_LATERAL),
+                    clamped: clamped_bits(c_current, c_gap, c_lateral),
+                }
+            }
+        }
+    }
+
+    /// The forces and flux-linkage partials at `current` [A], `gap` [m] and `lateral` [m]
+    /// (see [`LawDynamics`]); equal to the corresponding fields of [`ForceLaw::evaluate`].
+    #[inline]
+    pub fn dynamics(&self, current: f64, gap: f64, lateral: f64) -> LawDynamics {
+        match self {
+            ForceLaw::Table(table) => table.dynamics(current, gap, lateral),
+            ForceLaw::EmPm {
+                k,
+                i_pm,
+                c_pm,
+                pole_width: None,
+                leakage_inductance,
+            } => {
+                let a = current + i_pm;
+                let b = gap + c_pm;
+                let kb = k / b;
+                LawDynamics {
+                    lift: kb * a * a / b,
+                    guidance: 0.0,
+                    flux_d_current: 2.0 * kb + leakage_inductance,
+                    flux_d_gap: -2.0 * kb * a / b,
+                    flux_d_lateral: 0.0,
+                    clamped: 0,
+                }
+            }
+            _ => {
+                let s = self.evaluate(current, gap, lateral);
+                LawDynamics {
+                    lift: s.lift,
+                    guidance: s.guidance,
+                    flux_d_current: s.flux_d_current,
+                    flux_d_gap: s.flux_d_gap,
+                    flux_d_lateral: s.flux_d_lateral,
+                    clamped: s.clamped,
                 }
             }
         }
@@ -261,9 +352,9 @@ impl ForceLaw {
                 i0,
                 ..
             } => (f0 - k_c * (gap - c0) + k_i * (current - i0), 0),
-            ForceLaw::Table(_) => {
-                let s = self.evaluate(current, gap, 0.0);
-                (s.lift, s.clamped)
+            ForceLaw::Table(table) => {
+                let (lift, [c_current, c_gap, c_lateral]) = table.lift(current, gap, 0.0);
+                (lift, clamped_bits(c_current, c_gap, c_lateral))
             }
         }
     }
@@ -328,6 +419,14 @@ impl ForceLaw {
             ForceLaw::Table(t) => t.equilibrium_current(force, gap, 0.0),
         }
     }
+}
+
+/// The bit mask of [`LawSample::clamped`] from the table's per-axis flags.
+#[inline]
+pub(crate) fn clamped_bits(current: bool, gap: bool, lateral: bool) -> u8 {
+    (u8::from(current) * CLAMPED_CURRENT)
+        | (u8::from(gap) * CLAMPED_GAP)
+        | (u8::from(lateral) * CLAMPED_LATERAL)
 }
 
 /// The lateral correction of the EM-PM/EMS law from the overlap permeance

@@ -49,6 +49,8 @@ pub struct Magnet {
     /// Whether the segments need their gap and lateral rates (back-EMF) and lateral
     /// offsets (guidance), beyond gap and normal.
     pub full_segments: bool,
+    /// Whether the law depends on the lateral offset (the rail lookups then carry it).
+    pub lateral_law: bool,
 }
 
 impl Magnet {

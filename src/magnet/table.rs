@@ -39,6 +39,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::law::{clamped_bits, LawDynamics};
 use crate::error::{MaglevError, Result};
 use crate::spline::{Axis, Bicubic, SurfaceSample2, SurfaceSample3, Tricubic};
 
@@ -340,6 +341,63 @@ impl ForceTable {
                     guidance.as_ref().map(|g| g.evaluate_cell(&cell)),
                     flux.as_ref().map(|f| f.evaluate_cell(&cell)),
                 )
+            }
+        }
+    }
+
+    /// The lift [N] alone at `current` [A], `gap` [m] and `lateral` [m] (times
+    /// [`ForceTable::scale`]) and the clamped axes: one surface, no partials (the time
+    /// loop's path for a current-driven magnet without guidance).
+    #[inline]
+    pub fn lift(&self, current: f64, gap: f64, lateral: f64) -> (f64, [bool; 3]) {
+        match &self.surfaces {
+            Surfaces::Plane { lift, .. } => {
+                let cell = lift.locate(current, gap);
+                let [a, b] = cell.clamped;
+                (self.scale * lift.value_cell(&cell), [a, b, false])
+            }
+            Surfaces::Space { lift, .. } => {
+                let cell = lift.locate(current, gap, lateral);
+                (self.scale * lift.value_cell(&cell), cell.clamped)
+            }
+        }
+    }
+
+    /// What the time loop needs (see [`LawDynamics`]): lift and guidance values and the
+    /// flux linkage's partials, times [`ForceTable::scale`].
+    #[inline]
+    pub fn dynamics(&self, current: f64, gap: f64, lateral: f64) -> LawDynamics {
+        let k = self.scale;
+        match &self.surfaces {
+            Surfaces::Plane { lift, flux } => {
+                let cell = lift.locate(current, gap);
+                let f = flux.as_ref().map_or(ZERO2, |f| f.evaluate_cell(&cell));
+                let [a, b] = cell.clamped;
+                LawDynamics {
+                    lift: k * lift.value_cell(&cell),
+                    guidance: 0.0,
+                    flux_d_current: k * f.d_dx,
+                    flux_d_gap: k * f.d_dy,
+                    flux_d_lateral: 0.0,
+                    clamped: clamped_bits(a, b, false),
+                }
+            }
+            Surfaces::Space {
+                lift,
+                guidance,
+                flux,
+            } => {
+                let cell = lift.locate(current, gap, lateral);
+                let f = flux.as_ref().map_or(ZERO3, |f| f.evaluate_cell(&cell));
+                let [a, b, c] = cell.clamped;
+                LawDynamics {
+                    lift: k * lift.value_cell(&cell),
+                    guidance: guidance.as_ref().map_or(0.0, |g| k * g.value_cell(&cell)),
+                    flux_d_current: k * f.d_dx,
+                    flux_d_gap: k * f.d_dy,
+                    flux_d_lateral: k * f.d_dz,
+                    clamped: clamped_bits(a, b, c),
+                }
             }
         }
     }

@@ -168,7 +168,8 @@ pub(super) fn build(spec: &ModelSpec) -> Result<Model> {
                 "the rail is carried by the magnet's own body",
             ));
         }
-        let full_segments = coil.needs_flux() || law.has_lateral();
+        let lateral_law = law.has_lateral();
+        let full_segments = coil.needs_flux() || lateral_law;
         magnets.push(Magnet {
             name: m.name.clone(),
             body,
@@ -184,6 +185,7 @@ pub(super) fn build(spec: &ModelSpec) -> Result<Model> {
             coil_offset,
             controller_offset,
             full_segments,
+            lateral_law,
         });
     }
     let mut x0 = Vec::with_capacity(states.decls.len());

@@ -5,7 +5,6 @@ mod alignment;
 mod errors;
 mod law;
 mod profile;
-mod table;
 
 use std::sync::Arc;
 
@@ -267,7 +266,6 @@ fn _maglev(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<alignment::PyAlignment>()?;
     m.add_class::<law::PyForceLaw>()?;
     m.add_class::<profile::PyProfile>()?;
-    m.add_class::<table::PyForceTableCore>()?;
     errors::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -144,17 +144,38 @@ impl Axis {
         } else {
             self.knots[1..=last].partition_point(|&k| k <= xc)
         };
+        let t = xc - self.knots[cell];
         Located {
             cell,
-            t: xc - self.knots[cell],
+            // A coordinate a hair off a knot (a current decaying towards a knot at 0 A)
+            // would make t³ subnormal, and subnormal arithmetic is ~100× slower; below
+            // TINY_OFFSET the offset is exactly 0, which changes the value by less than
+            // any physical resolution.
+            t: if t.abs() < TINY_OFFSET { 0.0 } else { t },
             clamped: !inside,
         }
     }
 }
 
+/// Offsets from a knot [axis unit] below which [`Axis::locate`] returns `t = 0`: their cube
+/// would be subnormal (< 2.2e-308).
+pub const TINY_OFFSET: f64 = 1e-100;
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn offsets_a_hair_off_a_knot_are_zero_not_subnormal() {
+        let axis = Axis::new("current", "A", &[-1.0, 0.0, 1.0, 2.0]).unwrap();
+        for x in [1e-103, 1e-200, -0.0, 0.0] {
+            let l = axis.locate(x);
+            assert_eq!((l.cell, l.t), (1, 0.0), "x = {x:e}");
+        }
+        let l = axis.locate(1e-90);
+        assert_eq!(l.t, 1e-90);
+        assert!(!(l.t * l.t * l.t).is_subnormal());
+    }
 
     #[test]
     fn lookup_uniform_and_searched() {

@@ -107,6 +107,20 @@ impl Bicubic {
         }
     }
 
+    /// The value alone at a located point (see [`Bicubic::evaluate_cell`]).
+    #[inline(always)]
+    pub fn value_cell(&self, cell: &Cell2) -> f64 {
+        let c = &self.cells[cell.index].0;
+        let [tx, ty] = cell.t;
+        let (y2, x2) = (ty * ty, tx * tx);
+        let (y3, x3) = (y2 * ty, x2 * tx);
+        let mut p = [0.0; 4];
+        for (a, pa) in p.iter_mut().enumerate() {
+            *pa = c[a] + c[4 + a] * ty + c[8 + a] * y2 + c[12 + a] * y3;
+        }
+        p[0] + p[1] * tx + p[2] * x2 + p[3] * x3
+    }
+
     /// Value and partials `∂/∂x, ∂/∂y` at `(x, y)`, clamped to the grid.
     #[inline]
     pub fn evaluate(&self, x: f64, y: f64) -> SurfaceSample2 {

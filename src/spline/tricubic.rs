@@ -158,6 +158,24 @@ impl Tricubic {
         }
     }
 
+    /// The value alone at a located point (see [`Tricubic::evaluate_cell`]).
+    #[inline(always)]
+    pub fn value_cell(&self, cell: &Cell3) -> f64 {
+        let c = &self.cells[cell.index].0;
+        let [tx, ty, tz] = cell.t;
+        let (z2, y2, x2) = (tz * tz, ty * ty, tx * tx);
+        let (z3, y3, x3) = (z2 * tz, y2 * ty, x2 * tx);
+        let mut r = [0.0; 16];
+        for (l, rl) in r.iter_mut().enumerate() {
+            *rl = c[l] + c[16 + l] * tz + c[32 + l] * z2 + c[48 + l] * z3;
+        }
+        let mut q = [0.0; 4];
+        for (a, qa) in q.iter_mut().enumerate() {
+            *qa = r[a] + r[4 + a] * ty + r[8 + a] * y2 + r[12 + a] * y3;
+        }
+        q[0] + q[1] * tx + q[2] * x2 + q[3] * x3
+    }
+
     /// Value and partials `∂/∂x, ∂/∂y, ∂/∂z` at `(x, y, z)`, clamped to the grid.
     #[inline]
     pub fn evaluate(&self, x: f64, y: f64, z: f64) -> SurfaceSample3 {
