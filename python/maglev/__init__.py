@@ -4,7 +4,7 @@ Build a model (:class:`ModelBuilder`), run it (:func:`simulate`), or start from 
 study in :mod:`maglev.scenarios`, e.g. ``maglev.scenarios.conveyor_liftoff()``.
 """
 
-from maglev import analysis, guideway, linear, scenarios
+from maglev import analysis, digital, fitting, guideway, linear, magnetics, scenarios
 from maglev._maglev import (
     InternalError,
     InvalidParameterError,
@@ -101,7 +101,10 @@ __all__ = [
     "linear",
     "linearise",
     "analysis",
+    "digital",
+    "fitting",
     "guideway",
+    "magnetics",
     "scenarios",
     "simulate",
 ]

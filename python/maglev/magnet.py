@@ -339,6 +339,11 @@ class Sampling:
     with ``delay`` (a one-sample computational delay). The gap it reads carries seeded
     white noise and is quantised. The integrators land on every sample instant.
 
+    Modelling limits: the gap *rate* is read noise-free (a sensor with an analog rate
+    output; a digital PD that differentiates noisy samples would add about ``k_d σ / T``
+    of command noise), and quantisation without noise to dither it is not additive noise:
+    at an exact trim the measured gap never changes, near one it can limit-cycle.
+
     Attributes
     ----------
     period : float
