@@ -6,7 +6,7 @@ use nalgebra::Vector3;
 use crate::control::Measurement;
 use crate::integrate::OdeSystem;
 use crate::magnet::gap::PointGap;
-use crate::magnet::law::SegmentLaw;
+use crate::magnet::law::{SegmentLaw, SegmentLawAt};
 use crate::magnet::{CommandKind, ForceLaw, GapFrame, Magnet};
 use crate::model::Model;
 use crate::multibody::{BodyScratch, Contact};
@@ -37,6 +37,7 @@ fn segments<L: SegmentLaw + ?Sized>(
 ) -> SegmentTotals {
     let own_sensor = m.sensor_body == m.body;
     let share = m.segment_share;
+    let mut law = law.at_current(current);
     let mut t = SegmentTotals {
         lift: 0.0,
         guidance: 0.0,
@@ -56,7 +57,7 @@ fn segments<L: SegmentLaw + ?Sized>(
             } else {
                 frame.point(p, body)
             };
-            let s = law.dynamics(current, g.gap, g.lateral);
+            let s = law.dynamics(g.gap, g.lateral);
             t.lift += share * s.lift;
             t.guidance += share * s.guidance;
             t.inductance += share * s.flux_d_current;
@@ -71,7 +72,7 @@ fn segments<L: SegmentLaw + ?Sized>(
             } else {
                 frame.segment(p, body)
             };
-            let (lift, segment_clamped) = law.lift(current, c);
+            let (lift, segment_clamped) = law.lift(c);
             let f = lift * share;
             t.lift += f;
             t.clamped |= segment_clamped;

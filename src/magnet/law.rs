@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
-use super::table::{ForceTable, TableSpec};
+use super::table::{CurrentSlice, ForceTable, TableSpec};
 
 /// Lift, guidance and flux linkage of a magnet (or of one pole-face segment) at one
 /// `(current, gap, lateral)` point, with their first partial derivatives.
@@ -90,38 +90,74 @@ pub struct LawDynamics {
     pub clamped: u8,
 }
 
-/// What the time loop asks of a law per pole-face segment (implemented by [`ForceLaw`] and
-/// by [`ForceTable`], so that the segment loop is compiled once per law kind).
+/// What the time loop asks of a law: for one magnet, the law at its coil current, then
+/// per pole-face segment its lift or its dynamics. Implemented by [`ForceLaw`] and by
+/// [`ForceTable`] (whose view at a current shares the current-axis work between the
+/// segments), so that the segment loop is compiled once per law kind.
 pub trait SegmentLaw {
-    /// Lift [N] at `current` [A] and `gap` [m] without lateral offset, and the clamped
-    /// table axes (bits of [`LawSample::clamped`]).
-    fn lift(&self, current: f64, gap: f64) -> (f64, u8);
-    /// Forces and flux-linkage partials at `current` [A], `gap` [m], `lateral` [m].
-    fn dynamics(&self, current: f64, gap: f64, lateral: f64) -> LawDynamics;
+    /// The law at a fixed current.
+    type AtCurrent<'a>: SegmentLawAt
+    where
+        Self: 'a;
+    /// The law at coil current `current` [A].
+    fn at_current(&self, current: f64) -> Self::AtCurrent<'_>;
 }
 
-impl SegmentLaw for ForceLaw {
+/// A law at a fixed current (see [`SegmentLaw`]).
+pub trait SegmentLawAt {
+    /// Lift [N] at `gap` [m] without lateral offset, and the clamped table axes (bits of
+    /// [`LawSample::clamped`]).
+    fn lift(&mut self, gap: f64) -> (f64, u8);
+    /// Forces and flux-linkage partials at `gap` [m] and `lateral` [m].
+    fn dynamics(&mut self, gap: f64, lateral: f64) -> LawDynamics;
+}
+
+/// A [`ForceLaw`] at a fixed current.
+#[derive(Debug, Clone, Copy)]
+pub struct LawAtCurrent<'a> {
+    law: &'a ForceLaw,
+    current: f64,
+}
+
+impl SegmentLawAt for LawAtCurrent<'_> {
     #[inline]
-    fn lift(&self, current: f64, gap: f64) -> (f64, u8) {
-        ForceLaw::lift(self, current, gap)
+    fn lift(&mut self, gap: f64) -> (f64, u8) {
+        self.law.lift(self.current, gap)
     }
 
     #[inline]
-    fn dynamics(&self, current: f64, gap: f64, lateral: f64) -> LawDynamics {
-        ForceLaw::dynamics(self, current, gap, lateral)
+    fn dynamics(&mut self, gap: f64, lateral: f64) -> LawDynamics {
+        self.law.dynamics(self.current, gap, lateral)
+    }
+}
+
+impl SegmentLaw for ForceLaw {
+    type AtCurrent<'a> = LawAtCurrent<'a>;
+
+    #[inline]
+    fn at_current(&self, current: f64) -> LawAtCurrent<'_> {
+        LawAtCurrent { law: self, current }
+    }
+}
+
+impl SegmentLawAt for CurrentSlice<'_> {
+    #[inline]
+    fn lift(&mut self, gap: f64) -> (f64, u8) {
+        CurrentSlice::lift(self, gap)
+    }
+
+    #[inline]
+    fn dynamics(&mut self, gap: f64, lateral: f64) -> LawDynamics {
+        CurrentSlice::dynamics(self, gap, lateral)
     }
 }
 
 impl SegmentLaw for ForceTable {
-    #[inline]
-    fn lift(&self, current: f64, gap: f64) -> (f64, u8) {
-        let (lift, [c_current, c_gap, c_lateral]) = ForceTable::lift(self, current, gap, 0.0);
-        (lift, clamped_bits(c_current, c_gap, c_lateral))
-    }
+    type AtCurrent<'a> = CurrentSlice<'a>;
 
     #[inline]
-    fn dynamics(&self, current: f64, gap: f64, lateral: f64) -> LawDynamics {
-        ForceTable::dynamics(self, current, gap, lateral)
+    fn at_current(&self, current: f64) -> CurrentSlice<'_> {
+        ForceTable::at_current(self, current)
     }
 }
 

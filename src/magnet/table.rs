@@ -189,6 +189,75 @@ enum Surfaces {
     },
 }
 
+/// A [`ForceTable`] at a fixed current (see [`ForceTable::at_current`]); a table with a
+/// lateral axis falls back to full evaluations.
+#[derive(Debug, Clone)]
+pub struct CurrentSlice<'a> {
+    table: &'a ForceTable,
+    current: f64,
+    located: Option<crate::spline::Located>,
+    cached_cell: usize,
+    lift: [f64; 4],
+    flux: [f64; 4],
+    flux_d_current: [f64; 4],
+}
+
+impl CurrentSlice<'_> {
+    /// The gap cell of `gap` [m] and its offset, with the contracted cubics cached.
+    #[inline]
+    fn cell(&mut self, gap: f64) -> (f64, u8) {
+        let Surfaces::Plane { lift, flux } = &self.table.surfaces else {
+            unreachable!("a current slice of a plane table")
+        };
+        let x = self.located.as_ref().expect("located with the plane");
+        let y = lift.y().locate(gap);
+        if y.cell != self.cached_cell {
+            self.cached_cell = y.cell;
+            self.lift = lift.contract_x(x, y.cell).0;
+            if let Some(f) = flux {
+                (self.flux, self.flux_d_current) = f.contract_x(x, y.cell);
+            }
+        }
+        (y.t, clamped_bits(x.clamped, y.clamped, false))
+    }
+
+    /// Lift [N] at `gap` [m] and the clamped axes (bits).
+    #[inline]
+    pub fn lift(&mut self, gap: f64) -> (f64, u8) {
+        if self.located.is_none() {
+            let (lift, [a, b, c]) = self.table.lift(self.current, gap, 0.0);
+            return (lift, clamped_bits(a, b, c));
+        }
+        let (t, clamped) = self.cell(gap);
+        (self.table.scale * cubic(&self.lift, t), clamped)
+    }
+
+    /// What the time loop needs at `gap` [m] and `lateral` [m] (see [`LawDynamics`]).
+    #[inline]
+    pub fn dynamics(&mut self, gap: f64, lateral: f64) -> LawDynamics {
+        if self.located.is_none() {
+            return self.table.dynamics(self.current, gap, lateral);
+        }
+        let (t, clamped) = self.cell(gap);
+        let k = self.table.scale;
+        let gap_slope = if clamped & 2 != 0 { 0.0 } else { 1.0 };
+        let f = &self.flux;
+        LawDynamics {
+            lift: k * cubic(&self.lift, t),
+            guidance: 0.0,
+            flux_d_current: k * cubic(&self.flux_d_current, t),
+            flux_d_gap: k * gap_slope * (f[1] + t * (2.0 * f[2] + t * 3.0 * f[3])),
+            flux_d_lateral: 0.0,
+            clamped,
+        }
+    }
+}
+
+#[inline(always)]
+fn cubic(c: &[f64; 4], t: f64) -> f64 {
+    c[0] + t * (c[1] + t * (c[2] + t * c[3]))
+}
+
 /// A validated force table (see the [module docs](self)); immutable but for
 /// [`ForceTable::scale`], shared between segments, magnets and runs.
 #[derive(Debug, Clone, PartialEq)]
@@ -399,6 +468,25 @@ impl ForceTable {
                     clamped: clamped_bits(a, b, c),
                 }
             }
+        }
+    }
+
+    /// The table at a fixed coil current [A]: the time loop's per-magnet view, whose
+    /// segments (sharing the current, usually a gap cell) then cost a cubic per surface.
+    #[inline]
+    pub fn at_current(&self, current: f64) -> CurrentSlice<'_> {
+        let located = match &self.surfaces {
+            Surfaces::Plane { lift, .. } => Some(lift.x().locate(current)),
+            Surfaces::Space { .. } => None,
+        };
+        CurrentSlice {
+            table: self,
+            current,
+            located,
+            cached_cell: usize::MAX,
+            lift: [0.0; 4],
+            flux: [0.0; 4],
+            flux_d_current: [0.0; 4],
         }
     }
 
@@ -697,5 +785,69 @@ impl Cubic {
             t = next;
         }
         t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A plane table of the EM-PM law with flux linkage, and a deterministic point stream.
+    fn table() -> ForceTable {
+        let (k, i_pm, c_pm) = (2.4639e-4, 9.1, 2.4e-3);
+        let current: Vec<f64> = (0..21).map(|i| -10.0 + i as f64).collect();
+        let gap: Vec<f64> = (0..16).map(|j| 0.5e-3 + 0.5e-3 * j as f64).collect();
+        let (mut lift, mut flux) = (Vec::new(), Vec::new());
+        for &i in &current {
+            for &c in &gap {
+                let (a, b) = (i + i_pm, c + c_pm);
+                lift.push(k * a * a / (b * b));
+                flux.push(2.0 * k * a / b);
+            }
+        }
+        let spec = TableSpec {
+            current,
+            gap,
+            lateral: None,
+            lift,
+            guidance: None,
+            flux_linkage: Some(flux),
+            provenance: String::new(),
+        };
+        ForceTable::from_spec("table", &spec).unwrap()
+    }
+
+    #[test]
+    fn a_current_slice_equals_full_evaluations() {
+        let table = table();
+        let mut seed = 0x2545_F491_4F6C_DD1Du64;
+        let mut unit = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..200 {
+            // Currents and gaps inside and outside the grid (clamped both ways).
+            let current = -12.0 + 24.0 * unit();
+            let mut slice = table.at_current(current);
+            for _ in 0..4 {
+                let gap = 0.2e-3 + 8.5e-3 * unit();
+                let full = table.dynamics(current, gap, 0.0);
+                let sliced = slice.dynamics(gap, 0.0);
+                let scale = |a: f64| 1e-12 * a.abs().max(1e-9);
+                assert_eq!(full.clamped, sliced.clamped, "i = {current}, c = {gap}");
+                assert!((full.lift - sliced.lift).abs() <= scale(full.lift).max(1e-9));
+                for (a, b) in [
+                    (full.flux_d_current, sliced.flux_d_current),
+                    (full.flux_d_gap, sliced.flux_d_gap),
+                ] {
+                    assert!((a - b).abs() <= 1e-10 * a.abs().max(1e-6), "{a} vs {b}");
+                }
+                let (lift, clamped) = slice.lift(gap);
+                assert_eq!(clamped, full.clamped);
+                assert!((lift - full.lift).abs() <= scale(full.lift).max(1e-9));
+            }
+        }
     }
 }

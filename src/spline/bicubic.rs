@@ -121,6 +121,27 @@ impl Bicubic {
         p[0] + p[1] * tx + p[2] * x2 + p[3] * x3
     }
 
+    /// The surface along `y` at a fixed, located `x` (see [`Axis::locate`] on
+    /// [`Bicubic::x`]) in the `y` cell `cell_y`: the coefficients of `f(x, y)` and of
+    /// `∂f/∂x(x, y)` as cubics in `ty = y − y_j` (so that points sharing `x` and a cell cost
+    /// one cubic each). The `∂/∂x` cubic is 0 where `x` was clamped.
+    #[inline(always)]
+    pub fn contract_x(&self, x: &super::Located, cell_y: usize) -> ([f64; 4], [f64; 4]) {
+        let c = &self.cells[x.cell * self.y.cells() + cell_y].0;
+        let tx = x.t;
+        let (x2, x3) = (tx * tx, tx * tx * tx);
+        let (dx2, dx3) = (2.0 * tx, 3.0 * x2);
+        let slope = if x.clamped { 0.0 } else { 1.0 };
+        let mut value = [0.0; 4];
+        let mut d_dx = [0.0; 4];
+        for b in 0..4 {
+            let (c0, c1, c2, c3) = (c[4 * b], c[4 * b + 1], c[4 * b + 2], c[4 * b + 3]);
+            value[b] = c0 + c1 * tx + c2 * x2 + c3 * x3;
+            d_dx[b] = slope * (c1 + c2 * dx2 + c3 * dx3);
+        }
+        (value, d_dx)
+    }
+
     /// Value and partials `∂/∂x, ∂/∂y` at `(x, y)`, clamped to the grid.
     #[inline]
     pub fn evaluate(&self, x: f64, y: f64) -> SurfaceSample2 {
