@@ -44,6 +44,10 @@ class Model:
         controller's held output, updated only at sample instants) or ``other``."""
 
     @property
+    def force_table_provenance(self) -> list[str | None]:
+        """Per magnet, its force table's provenance text, or None for an analytic law."""
+
+    @property
     def sample_periods(self) -> list[float]:
         """Distinct sample periods [s] of the sampled controllers (empty: continuous)."""
 

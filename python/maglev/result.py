@@ -236,7 +236,8 @@ class Result:
     magnet_names, body_names, stop_names, element_names, state_names : list[str]
         Names along the magnet, body, stop, element and state axes.
     meta : dict
-        The run's parameters (scenario inputs, controller gains, reference …).
+        The run's parameters (scenario inputs, controller gains, reference …); with force
+        tables, ``force_tables`` maps each magnet using one to the table's provenance.
     """
 
     t: np.ndarray

@@ -77,6 +77,13 @@ def simulate(
     )
     info = dict(meta or {})
     info.update(t_end=t_end, dt=dt, output_dt=output_dt, method=method)
+    tables = {
+        name: text
+        for name, text in zip(model.magnet_names, model.force_table_provenance, strict=True)
+        if text is not None
+    }
+    if tables:
+        info["force_tables"] = tables
     if method == "dopri5":
         info.update(rtol=rtol, atol=atol)
     body_names = list(model.body_names)

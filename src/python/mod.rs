@@ -77,6 +77,19 @@ impl PyModel {
         self.inner.magnets.iter().map(|m| m.name.clone()).collect()
     }
 
+    /// Per magnet, its force table's provenance text, or None for an analytic law.
+    #[getter]
+    fn force_table_provenance(&self) -> Vec<Option<String>> {
+        self.inner
+            .magnets
+            .iter()
+            .map(|m| match &m.law {
+                crate::magnet::ForceLaw::Table(t) => Some(t.provenance().to_string()),
+                _ => None,
+            })
+            .collect()
+    }
+
     /// Stop names.
     #[getter]
     fn stop_names(&self) -> Vec<String> {
