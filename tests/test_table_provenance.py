@@ -1,4 +1,4 @@
-"""A force table's provenance travels with the model into every result."""
+"""A force table's provenance travels into results; a voltage coil at the table's edge."""
 
 import maglev
 import numpy as np
@@ -23,3 +23,20 @@ def test_results_carry_the_tables_provenance():
     assert r.meta["design"]["force_table_provenance"] == table.provenance
     plain = maglev.scenarios.conveyor_liftoff()
     assert "force_tables" not in plain.meta
+
+
+def test_a_voltage_coil_at_the_tables_current_edge_keeps_its_inductance():
+    # 650 kg needs the full 10 A current limit, the packaged table's last current knot: the
+    # lookup clamps (a table_range event), and the coil keeps the edge's incremental
+    # inductance rather than dividing by a zero slope (which ended the run "unstable").
+    r = maglev.scenarios.conveyor_liftoff(
+        force_law="table", coil="voltage", mass=650.0, dt=1e-4, output_rate=100.0
+    )
+    kinds = {e.kind for e in r.events}
+    assert "unstable" not in kinds
+    assert {e.element for e in r.events if e.kind == "table_range"} >= {
+        f"{m}.current" for m in r.magnet_names
+    }
+    assert r.t[-1] == 10.0
+    assert np.all(np.isfinite(r.current))
+    assert r.current.max() <= 10.0 + 1e-3

@@ -240,16 +240,26 @@ impl CurrentSlice<'_> {
         }
         let (t, clamped) = self.cell(gap);
         let k = self.table.scale;
-        let gap_slope = if clamped & 2 != 0 { 0.0 } else { 1.0 };
         let f = &self.flux;
+        let flux_d_gap = f[1] + t * (2.0 * f[2] + t * 3.0 * f[3]);
         LawDynamics {
             lift: k * cubic(&self.lift, t),
             guidance: 0.0,
             flux_d_current: k * cubic(&self.flux_d_current, t),
-            flux_d_gap: k * gap_slope * (f[1] + t * (2.0 * f[2] + t * 3.0 * f[3])),
+            flux_d_gap: k * unclamped(clamped & 2 != 0, flux_d_gap),
             flux_d_lateral: 0.0,
             clamped,
         }
+    }
+}
+
+/// `d`, or 0 along a clamped axis.
+#[inline(always)]
+fn unclamped(clamped: bool, d: f64) -> f64 {
+    if clamped {
+        0.0
+    } else {
+        d
     }
 }
 
@@ -433,20 +443,25 @@ impl ForceTable {
     }
 
     /// What the time loop needs (see [`LawDynamics`]): lift and guidance values and the
-    /// flux linkage's partials, times [`ForceTable::scale`].
+    /// flux linkage's partials, times [`ForceTable::scale`]. Beyond the table's currents
+    /// the incremental inductance is the edge's (a voltage coil divides by it; 0 would make
+    /// the current rate infinite), while the gap and lateral partials are 0 along a clamped
+    /// axis, as the clamped values are constant there.
     #[inline]
     pub fn dynamics(&self, current: f64, gap: f64, lateral: f64) -> LawDynamics {
         let k = self.scale;
         match &self.surfaces {
             Surfaces::Plane { lift, flux } => {
                 let cell = lift.locate(current, gap);
-                let f = flux.as_ref().map_or(ZERO2, |f| f.evaluate_cell(&cell));
+                let f = flux
+                    .as_ref()
+                    .map_or(ZERO2, |f| f.evaluate_cell_edge_slopes(&cell));
                 let [a, b] = cell.clamped;
                 LawDynamics {
                     lift: k * lift.value_cell(&cell),
                     guidance: 0.0,
                     flux_d_current: k * f.d_dx,
-                    flux_d_gap: k * f.d_dy,
+                    flux_d_gap: k * unclamped(b, f.d_dy),
                     flux_d_lateral: 0.0,
                     clamped: clamped_bits(a, b, false),
                 }
@@ -457,14 +472,16 @@ impl ForceTable {
                 flux,
             } => {
                 let cell = lift.locate(current, gap, lateral);
-                let f = flux.as_ref().map_or(ZERO3, |f| f.evaluate_cell(&cell));
+                let f = flux
+                    .as_ref()
+                    .map_or(ZERO3, |f| f.evaluate_cell_edge_slopes(&cell));
                 let [a, b, c] = cell.clamped;
                 LawDynamics {
                     lift: k * lift.value_cell(&cell),
                     guidance: guidance.as_ref().map_or(0.0, |g| k * g.value_cell(&cell)),
                     flux_d_current: k * f.d_dx,
-                    flux_d_gap: k * f.d_dy,
-                    flux_d_lateral: k * f.d_dz,
+                    flux_d_gap: k * unclamped(b, f.d_dy),
+                    flux_d_lateral: k * unclamped(c, f.d_dz),
                     clamped: clamped_bits(a, b, c),
                 }
             }

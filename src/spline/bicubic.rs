@@ -90,6 +90,19 @@ impl Bicubic {
     /// of a surface on the same grid (a surface on another grid may panic on the index).
     #[inline(always)]
     pub fn evaluate_cell(&self, cell: &Cell2) -> SurfaceSample2 {
+        let raw = self.evaluate_cell_edge_slopes(cell);
+        SurfaceSample2 {
+            d_dx: along(cell.clamped[0], raw.d_dx),
+            d_dy: along(cell.clamped[1], raw.d_dy),
+
+            ..raw
+        }
+    }
+
+    /// [`Self::evaluate_cell`] with the partials along clamped axes taken at the edge
+    /// instead of 0 (e.g. a coil's incremental inductance beyond the table's currents).
+    #[inline(always)]
+    pub fn evaluate_cell_edge_slopes(&self, cell: &Cell2) -> SurfaceSample2 {
         let c = &self.cells[cell.index].0;
         let [tx, ty] = cell.t;
         let mut p = [0.0; 4]; // Σ_b c_ab ty^b
@@ -101,8 +114,8 @@ impl Bicubic {
         let d_dy = q[0] + tx * (q[1] + tx * (q[2] + tx * q[3]));
         SurfaceSample2 {
             value,
-            d_dx: along(cell.clamped[0], d_dx),
-            d_dy: along(cell.clamped[1], d_dy),
+            d_dx,
+            d_dy,
             clamped: cell.clamped,
         }
     }
@@ -124,20 +137,19 @@ impl Bicubic {
     /// The surface along `y` at a fixed, located `x` (see [`Axis::locate`] on
     /// [`Bicubic::x`]) in the `y` cell `cell_y`: the coefficients of `f(x, y)` and of
     /// `∂f/∂x(x, y)` as cubics in `ty = y − y_j` (so that points sharing `x` and a cell cost
-    /// one cubic each). The `∂/∂x` cubic is 0 where `x` was clamped.
+    /// one cubic each). Where `x` was clamped the `∂/∂x` cubic is the edge slope's.
     #[inline(always)]
     pub fn contract_x(&self, x: &super::Located, cell_y: usize) -> ([f64; 4], [f64; 4]) {
         let c = &self.cells[x.cell * self.y.cells() + cell_y].0;
         let tx = x.t;
         let (x2, x3) = (tx * tx, tx * tx * tx);
         let (dx2, dx3) = (2.0 * tx, 3.0 * x2);
-        let slope = if x.clamped { 0.0 } else { 1.0 };
         let mut value = [0.0; 4];
         let mut d_dx = [0.0; 4];
         for b in 0..4 {
             let (c0, c1, c2, c3) = (c[4 * b], c[4 * b + 1], c[4 * b + 2], c[4 * b + 3]);
             value[b] = c0 + c1 * tx + c2 * x2 + c3 * x3;
-            d_dx[b] = slope * (c1 + c2 * dx2 + c3 * dx3);
+            d_dx[b] = c1 + c2 * dx2 + c3 * dx3;
         }
         (value, d_dx)
     }

@@ -119,6 +119,19 @@ impl Tricubic {
     /// of a surface on the same grid (a surface on another grid may panic on the index).
     #[inline(always)]
     pub fn evaluate_cell(&self, cell: &Cell3) -> SurfaceSample3 {
+        let raw = self.evaluate_cell_edge_slopes(cell);
+        SurfaceSample3 {
+            d_dx: along(cell.clamped[0], raw.d_dx),
+            d_dy: along(cell.clamped[1], raw.d_dy),
+            d_dz: along(cell.clamped[2], raw.d_dz),
+            ..raw
+        }
+    }
+
+    /// [`Self::evaluate_cell`] with the partials along clamped axes taken at the edge
+    /// instead of 0 (e.g. a coil's incremental inductance beyond the table's currents).
+    #[inline(always)]
+    pub fn evaluate_cell_edge_slopes(&self, cell: &Cell3) -> SurfaceSample3 {
         let c = &self.cells[cell.index].0;
         let [tx, ty, tz] = cell.t;
         // Each stage contracts one axis with the powers of its local coordinate (and
@@ -151,9 +164,9 @@ impl Tricubic {
         let d_dz = qz[0] + qz[1] * tx + qz[2] * x2 + qz[3] * x3;
         SurfaceSample3 {
             value,
-            d_dx: along(cell.clamped[0], d_dx),
-            d_dy: along(cell.clamped[1], d_dy),
-            d_dz: along(cell.clamped[2], d_dz),
+            d_dx,
+            d_dy,
+            d_dz,
             clamped: cell.clamped,
         }
     }
