@@ -143,6 +143,22 @@ pub fn simulate(
             ));
         }
     }
+    if let Some(&period) = model.sample_periods().first() {
+        // Every sample instant is an integrator step: bound their number, and keep the
+        // instants apart in floating point (k·T must advance at t_end).
+        let samples = params.t_end / period;
+        if samples > params.max_steps as f64 || period < 1e-12 * params.t_end.max(1.0) {
+            return Err(MaglevError::parameter(
+                "sample_period",
+                period,
+                format!(
+                    ">= t_end / max_steps = {:e} s and >= 1e-12 · t_end (every sample instant \
+                     is an integrator step)",
+                    params.t_end / params.max_steps as f64
+                ),
+            ));
+        }
+    }
     let mut y = match y0 {
         Some(y0) => {
             model.check_state("y0", y0)?;

@@ -232,7 +232,7 @@ def test_law_evaluation_broadcasts_takes_numpy_scalars_and_names_bad_shapes(law)
 @pytest.mark.parametrize("name", ["empm", "table"])
 def test_equilibrium_current_outside_the_law_is_a_value_error(name, force):
     law = EmPmLaw() if name == "empm" else ForceTable.packaged("empm_conveyor")
-    with pytest.raises(ValueError, match="no current of"):
+    with pytest.raises(ValueError, match="no current of|force = nan: must be finite"):
         law.equilibrium_current(force, 3e-3)
     table = ForceTable.packaged("empm_conveyor")
     for bad in (1e12, 0.0):
@@ -779,12 +779,11 @@ def test_a_voltage_coil_needs_a_table_with_a_usable_flux_linkage():
         maglev.scenarios.conveyor_liftoff(
             force_law="table", force_table=sub_table(flux=False), coil="voltage", **SHORT
         )
+    # A flux linkage that does not rise with current (zero or negative incremental
+    # inductance) is refused when the table is built.
     for flux in (np.zeros_like(EMPM.lift), -EMPM.flux_linkage):
-        table = ForceTable(EMPM.current, EMPM.gap, lift=EMPM.lift, flux_linkage=flux)
-        with raises(InvalidParameterError, "inductance", "> 0 H"):
-            maglev.scenarios.conveyor_liftoff(
-                force_law="table", force_table=table, coil="voltage", **SHORT
-            )
+        with raises(InvalidParameterError, "flux_linkage", "incremental inductance"):
+            ForceTable(EMPM.current, EMPM.gap, lift=EMPM.lift, flux_linkage=flux)
 
 
 @pytest.mark.parametrize("source", ["nope", "nope.csv", "/nonexistent/x.npz", "EMPM_CONVEYOR"])

@@ -118,7 +118,7 @@ class _CoreLaw:
 
     def equilibrium_current(self, force: float, gap: float) -> float:
         """Current [A] that produces ``force`` [N] at ``gap`` [m] and no lateral offset."""
-        i = self._core.equilibrium_current(float(force), float(gap))
+        i = self._core.equilibrium_current(finite("force", force, "N"), finite("gap", gap, "m"))
         if i is None:
             raise ValueError(
                 f"no current of {type(self).__name__} gives {force} N at gap = {gap} m "
@@ -197,11 +197,11 @@ class EmPmLaw(_CoreLaw):
     def spec(self) -> dict:
         return {
             "type": "empm",
-            "k": self.k,
-            "i_pm": self.i_pm,
-            "c_pm": self.c_pm,
-            "pole_width": self.pole_width,
-            "leakage_inductance": self.leakage_inductance,
+            "k": float(self.k),
+            "i_pm": float(self.i_pm),
+            "c_pm": float(self.c_pm),
+            "pole_width": None if self.pole_width is None else float(self.pole_width),
+            "leakage_inductance": float(self.leakage_inductance),
         }
 
 
@@ -250,13 +250,10 @@ class LinearLaw(_CoreLaw):
     def spec(self) -> dict:
         return {
             "type": "linear",
-            "f0": self.f0,
-            "k_c": self.k_c,
-            "k_i": self.k_i,
-            "c0": self.c0,
-            "i0": self.i0,
-            "inductance": self.inductance,
-            "lateral_stiffness": self.lateral_stiffness,
+            **{
+                name: float(getattr(self, name))
+                for name in ("f0", "k_c", "k_i", "c0", "i0", "inductance", "lateral_stiffness")
+            },
         }
 
 
@@ -280,7 +277,11 @@ class CurrentDriver:
         positive("current_limit", self.current_limit, "A")
 
     def spec(self) -> dict:
-        return {"type": "current", "cutoff": self.cutoff, "current_limit": self.current_limit}
+        return {
+            "type": "current",
+            "cutoff": float(self.cutoff),
+            "current_limit": float(self.current_limit),
+        }
 
 
 @dataclass(frozen=True)
@@ -320,12 +321,15 @@ class VoltageCoil:
             positive("current_loop_gain", self.current_loop_gain, "V/A")
 
     def spec(self) -> dict:
+        def optional(v):
+            return None if v is None else float(v)
+
         return {
             "type": "voltage",
-            "resistance": self.resistance,
-            "supply_voltage": self.supply_voltage,
-            "current_limit": self.current_limit,
-            "current_loop_gain": self.current_loop_gain,
+            "resistance": float(self.resistance),
+            "supply_voltage": float(self.supply_voltage),
+            "current_limit": optional(self.current_limit),
+            "current_loop_gain": optional(self.current_loop_gain),
         }
 
 
@@ -385,6 +389,17 @@ class Sampling:
         }
 
 
+def _check_timing(controller) -> None:
+    """The fields every controller shares: reference, switch times, sampling."""
+    if not isinstance(controller.reference, Reference):
+        raise TypeError(f"reference = {controller.reference!r}: must be a maglev.control.Reference")
+    finite("on_time", controller.on_time, "s")
+    if controller.off_time is not None:
+        finite("off_time", controller.off_time, "s")
+    if controller.sampling is not None and not isinstance(controller.sampling, Sampling):
+        raise TypeError(f"sampling = {controller.sampling!r}: must be a maglev.Sampling or None")
+
+
 def _reference_spec(reference: Reference) -> dict:
     times, values = reference.as_arrays()
     return {"times": times.tolist(), "values": values.tolist()}
@@ -425,14 +440,19 @@ class PdController:
     off_time: float | None = None
     sampling: Sampling | None = None
 
+    def __post_init__(self) -> None:
+        for name, unit in (("k_p", "A/m"), ("k_d", "A·s/m"), ("i_bias", "A")):
+            finite(name, getattr(self, name), unit)
+        _check_timing(self)
+
     def spec(self) -> dict:
         return {
             "type": "pd",
-            "k_p": self.k_p,
-            "k_d": self.k_d,
-            "i_bias": self.i_bias,
-            "on_time": self.on_time,
-            "off_time": self.off_time,
+            "k_p": float(self.k_p),
+            "k_d": float(self.k_d),
+            "i_bias": float(self.i_bias),
+            "on_time": float(self.on_time),
+            "off_time": None if self.off_time is None else float(self.off_time),
             "reference": _reference_spec(self.reference),
             "sampling": None if self.sampling is None else self.sampling.spec(),
         }
@@ -477,16 +497,27 @@ class StateFeedbackController:
     off_time: float | None = None
     sampling: Sampling | None = None
 
+    def __post_init__(self) -> None:
+        for name, unit in (
+            ("k_gap", "V/m"),
+            ("k_gap_rate", "V·s/m"),
+            ("k_current", "V/A"),
+            ("u_bias", "V"),
+            ("i_bias", "A"),
+        ):
+            finite(name, getattr(self, name), unit)
+        _check_timing(self)
+
     def spec(self) -> dict:
         return {
             "type": "state_feedback",
-            "k_gap": self.k_gap,
-            "k_gap_rate": self.k_gap_rate,
-            "k_current": self.k_current,
-            "u_bias": self.u_bias,
-            "i_bias": self.i_bias,
-            "on_time": self.on_time,
-            "off_time": self.off_time,
+            "k_gap": float(self.k_gap),
+            "k_gap_rate": float(self.k_gap_rate),
+            "k_current": float(self.k_current),
+            "u_bias": float(self.u_bias),
+            "i_bias": float(self.i_bias),
+            "on_time": float(self.on_time),
+            "off_time": None if self.off_time is None else float(self.off_time),
             "reference": _reference_spec(self.reference),
             "sampling": None if self.sampling is None else self.sampling.spec(),
         }

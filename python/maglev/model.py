@@ -1029,6 +1029,30 @@ class Magnet:
     sensor_body: str | None = None
     sensor_position: Vector = (0.0, 0.0, 0.0)
 
+    def __post_init__(self) -> None:
+        path = f"magnets[{self.name}]"
+        if not isinstance(self.law, EmPmLaw | LinearLaw | ForceTable):
+            raise TypeError(
+                f"{path}.law = {self.law!r}: must be an EmPmLaw, LinearLaw or ForceTable"
+            )
+        if not isinstance(self.driver, CurrentDriver | VoltageCoil):
+            raise TypeError(
+                f"{path}.driver = {self.driver!r}: must be a CurrentDriver or VoltageCoil"
+            )
+        if self.controller is not None and not isinstance(
+            self.controller, PdController | StateFeedbackController
+        ):
+            raise TypeError(
+                f"{path}.controller = {self.controller!r}: must be a PdController, "
+                "StateFeedbackController or None"
+            )
+        _set(self, "length", non_negative(f"{path}.length", self.length, "m"))
+        _set(self, "initial_current", finite(f"{path}.initial_current", self.initial_current, "A"))
+        _set(self, "position", _vector(f"{path}.position", self.position, 3, "m"))
+        _set(self, "axis", _axis(f"{path}.axis", self.axis))
+        if isinstance(self.n_segments, bool) or not isinstance(self.n_segments, int | np.integer):
+            raise TypeError(f"{path}.n_segments = {self.n_segments!r}: must be an integer")
+
     def spec(self) -> dict:
         return {
             "name": self.name,
@@ -1037,7 +1061,7 @@ class Magnet:
             "position": [float(c) for c in self.position],
             "axis": [float(c) for c in self.axis],
             "length": float(self.length),
-            "n_segments": self.n_segments,
+            "n_segments": int(self.n_segments),
             "law": self.law.spec(),
             "coil": self.driver.spec(),
             "controller": None if self.controller is None else self.controller.spec(),

@@ -64,6 +64,8 @@ def _knots(name: str, values) -> np.ndarray:
         raise InvalidParameterError(
             f"ForceTable.{name}[{bad[0]}] = {k[bad[0]]}: must be finite [{_UNITS[name]}]"
         )
+    if np.iscomplexobj(np.asarray(values)):
+        raise InvalidParameterError(f"ForceTable.{name}: must be real numbers [{_UNITS[name]}]")
     steps = np.diff(k)
     bad = np.flatnonzero(steps <= 0.0)
     if bad.size:
@@ -72,6 +74,15 @@ def _knots(name: str, values) -> np.ndarray:
         raise InvalidParameterError(
             f"ForceTable.{name}[{j}] = {k[j]}: {what}; knots must be strictly increasing "
             f"(previous knot {k[j - 1]} {_UNITS[name]})"
+        )
+    span = float(k[-1] - k[0])
+    tiny = np.flatnonzero(steps < 1e-9 * span)
+    if not np.isfinite(span) or np.max(np.abs(k)) > 1e100 or tiny.size:
+        j = int(tiny[0]) + 1 if tiny.size else 0
+        raise InvalidParameterError(
+            f"ForceTable.{name}[{j}] = {k[j]}: knots must be spaced by at least 1e-9 of the "
+            f"span and of magnitude below 1e100 [{_UNITS[name]}] (the spline would lose its "
+            "precision)"
         )
     return k
 
@@ -216,7 +227,13 @@ class ForceTable(_CoreLaw):
     @classmethod
     def from_npz(cls, path) -> ForceTable:
         """A table from a NumPy ``.npz`` file (see the module docs for the keys)."""
-        with np.load(Path(path), allow_pickle=False) as data:
+        try:
+            archive = np.load(Path(path), allow_pickle=False)
+        except (OSError, ValueError, EOFError) as exc:
+            raise InvalidParameterError(
+                f"{path}: not a readable .npz force table ({exc})"
+            ) from None
+        with archive as data:
             keys = set(data.files)
             missing = {"current", "gap", "lift"} - keys
             if missing:
@@ -241,21 +258,26 @@ class ForceTable(_CoreLaw):
         provenance: list[str] = []
         rows: list[tuple[int, list[str]]] = []
         header: list[str] | None = None
-        with path.open(newline="") as f:
-            for line_no, row in enumerate(csv.reader(f), start=1):
-                if not row or not "".join(row).strip():
-                    continue
-                if row[0].lstrip().startswith("#"):
-                    if header is None:
-                        provenance.append(",".join(row).lstrip()[1:].strip())
-                    continue
+        try:
+            text = path.read_text()
+        except (OSError, UnicodeDecodeError) as exc:
+            raise InvalidParameterError(f"{path}: not a readable CSV force table ({exc})") from None
+        for line_no, row in enumerate(csv.reader(text.splitlines()), start=1):
+            if not row or not "".join(row).strip():
+                continue
+            if row[0].lstrip().startswith("#"):
                 if header is None:
-                    header = [h.strip() for h in row]
-                    continue
-                rows.append((line_no, row))
+                    provenance.append(",".join(row).lstrip()[1:].strip())
+                continue
+            if header is None:
+                header = [h.strip() for h in row]
+                continue
+            rows.append((line_no, row))
         if header is None:
             raise InvalidParameterError(f"{path}: no header row")
         allowed = set(_AXES) | set(_VALUES)
+        if len(set(header)) != len(header):
+            raise InvalidParameterError(f"{path}: duplicate column in the header {header}")
         unknown = [h for h in header if h not in allowed]
         if unknown:
             raise InvalidParameterError(
@@ -357,6 +379,10 @@ class ForceTable(_CoreLaw):
         """
         if isinstance(source, str) and source in PACKAGED_TABLES:
             return cls.packaged(source)
+        if not isinstance(source, str | Path):
+            raise TypeError(
+                f"force table {source!r}: must be a packaged table's name or a .csv/.npz path"
+            )
         path = Path(source)
         suffix = path.suffix.lower()
         if suffix not in (".csv", ".npz"):

@@ -39,7 +39,8 @@ pub struct VoltageCoil {
     /// Chopper supply voltage [V], > 0: the applied voltage is clipped to `±supply_voltage`.
     pub supply_voltage: f64,
     /// Current limit [A] (`+∞`: none): at `|i| ≥ limit` the chopper applies no voltage
-    /// beyond the one that holds the current (`R i + e`, resistive drop and back-EMF).
+    /// beyond the one that would hold the current at the limit (`± R limit + e`, resistive
+    /// drop and back-EMF), so a current past it returns to it.
     pub current_limit: f64,
     /// Gain [V/A] of the chopper's inner current loop when the controller commands a
     /// current: `u = R i_ref + g (i_ref − i)`. Needed with a current-commanding controller.
@@ -54,7 +55,8 @@ impl VoltageCoil {
     pub fn applied_voltage(&self, command: f64, current: f64, back_emf: f64) -> f64 {
         let supply = self.supply_voltage;
         let mut u = command.clamp(-supply, supply);
-        let hold = (self.resistance * current + back_emf).clamp(-supply, supply);
+        let at_limit = self.current_limit.min(current.abs()).copysign(current);
+        let hold = (self.resistance * at_limit + back_emf).clamp(-supply, supply);
         let beyond_upper = current >= self.current_limit && u > hold;
         let beyond_lower = current <= -self.current_limit && u < hold;
         if beyond_upper || beyond_lower {
@@ -172,10 +174,14 @@ mod tests {
         assert_eq!(coil.applied_voltage(-500.0, 10.0, 0.0), -300.0);
         assert_eq!(coil.applied_voltage(100.0, 50.0, 0.0), 50.0);
         assert_eq!(coil.applied_voltage(-100.0, 50.0, 0.0), -100.0);
-        // At the limit the current holds, back-EMF and all: rate 0.
+        // At the limit the current holds, back-EMF and all: rate 0; past it, it returns.
         for e in [0.0, 20.0, -20.0] {
             let u = coil.applied_voltage(100.0, 50.0, e);
             assert_eq!(coil.current_rate(u, 50.0, e, 0.1), 0.0);
+            let u = coil.applied_voltage(100.0, 55.0, e);
+            assert!((coil.current_rate(u, 55.0, e, 0.1) + 5.0 / 0.1).abs() < 1e-9);
+            let u = coil.applied_voltage(-100.0, -55.0, e);
+            assert!((coil.current_rate(u, -55.0, e, 0.1) - 5.0 / 0.1).abs() < 1e-9);
         }
     }
 

@@ -253,6 +253,30 @@ impl CurrentSlice<'_> {
     }
 }
 
+/// Flux linkage must rise with the current at every gap (and lateral offset): a positive
+/// incremental inductance, which a voltage coil divides by. Checked on the samples; the
+/// error names the first pair of samples that does not rise.
+fn check_inductance(path: &str, spec: &TableSpec, flux: &[f64]) -> Result<()> {
+    let n_current = spec.current.len();
+    let inner = flux.len() / n_current; // the values are checked (finite, complete) first
+    for i in 1..n_current {
+        for j in 0..inner {
+            let (below, here) = (flux[(i - 1) * inner + j], flux[i * inner + j]);
+            if here <= below || here.is_nan() {
+                return Err(MaglevError::parameter(
+                    format!("{path}.flux_linkage[{}]", i * inner + j),
+                    here,
+                    format!(
+                        "> the sample at the previous current knot, {below} Wb (flux linkage \
+                         must rise with current: a negative or zero incremental inductance)"
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// `d`, or 0 along a clamped axis.
 #[inline(always)]
 fn unclamped(clamped: bool, d: f64) -> f64 {
@@ -298,6 +322,7 @@ impl ForceTable {
             .as_deref()
             .map(|l| Axis::new(&format!("{path}.lateral"), "m", l))
             .transpose()?;
+
         if spec.guidance.is_some() && lateral.is_none() {
             return Err(MaglevError::model(
                 format!("{path}.guidance"),
@@ -386,6 +411,9 @@ impl ForceTable {
                 (surfaces, mirrored)
             }
         };
+        if let Some(flux) = &spec.flux_linkage {
+            check_inductance(path, spec, flux)?;
+        }
         Ok(Self {
             surfaces,
             provenance: spec.provenance.clone(),

@@ -168,7 +168,16 @@ fn sampling(path: &str, s: &SamplingSpec) -> Result<Sampling> {
         period: check_positive(&format!("{path}.period"), s.period, "s")?,
         delay: s.delay,
         noise_std: check_non_negative(&format!("{path}.noise_std"), s.noise_std, "m")?,
-        quantum: check_non_negative(&format!("{path}.quantum"), s.quantum, "m")?,
+        quantum: match check_non_negative(&format!("{path}.quantum"), s.quantum, "m")? {
+            q if q != 0.0 && q < 1e-15 => {
+                return Err(MaglevError::parameter(
+                    format!("{path}.quantum"),
+                    format!("{q:e}"),
+                    "0 (none) or >= 1e-15 m",
+                ))
+            }
+            q => q,
+        },
         seed: s.seed,
     })
 }

@@ -316,6 +316,18 @@ class ConveyorDesign:
         if self.sample_period is not None:
             # Sampling checks period, noise, quantum, seed and names them.
             self.sampling  # noqa: B018
+        else:
+            for name, default in (
+                ("sample_delay", False),
+                ("sensor_noise", 0.0),
+                ("gap_quantum", 0.0),
+                ("noise_seed", 0),
+            ):
+                if getattr(self, name) != default:
+                    raise InvalidParameterError(
+                        f"{name} = {getattr(self, name)!r}: only digital controllers have it; "
+                        "set sample_period too"
+                    )
 
     @property
     def car_mass(self) -> float:
