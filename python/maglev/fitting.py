@@ -141,7 +141,7 @@ class EmPmFit(_Fit):
 
     def force(self, current, gap):
         """Fitted force [N] at ``current`` [A] and ``gap`` [m] (broadcast)."""
-        return _empm(self.values, np.asarray(current, float), np.asarray(gap, float))
+        return _empm(self.values, np.asarray(current, float), np.asarray(gap, float))[()]
 
 
 @dataclass(frozen=True, eq=False)
@@ -165,8 +165,8 @@ class EmsFit(_Fit):
 
     def force(self, current, gap):
         """Fitted force [N] at ``current`` [A] and ``gap`` [m] (broadcast)."""
-        i = np.asarray(current, float)
-        return self.k * i * i / (np.asarray(gap, float) + self.c0) ** 2
+        p = (self.k, self.c0)
+        return _ems(p, np.asarray(current, float), np.asarray(gap, float))[()]
 
 
 @dataclass(frozen=True, eq=False)
@@ -200,22 +200,36 @@ class LinearFit(_Fit):
 
     def force(self, current, gap):
         """Fitted force [N] at ``current`` [A] and ``gap`` [m] (broadcast)."""
-        dc = np.asarray(gap, float) - self.gap0
-        di = np.asarray(current, float) - self.current0
-        return self.f0 - self.k_c * dc + self.k_i * di
+        return self.law().force(np.asarray(current, float), np.asarray(gap, float))
 
 
 # ---- the laws ---------------------------------------------------------------------------------
+#: The core's EM-PM law with K = 1 and no bias: ``F = (i + i_pm)²/(c + c_pm)²`` is this law at
+#: ``(i + i_pm, c + c_pm)``, times K, so the fits evaluate the one implementation of the law
+#: (in the core) for any parameters, including the negative gap offsets the core's own
+#: parameter checks would refuse.
+_UNIT_LAW = EmPmLaw(k=1.0, i_pm=0.0, c_pm=0.0)
+
+
 def _empm(p, i, c):
     k, i_pm, c_pm = p
-    return k * (i + i_pm) ** 2 / (c + c_pm) ** 2
+    return k * _UNIT_LAW.evaluate(i + i_pm, c + c_pm).lift
 
 
 def _empm_jac(p, i, c):
+    """∂F/∂(K, i_pm, c_pm) = (F/K, ∂F/∂i, ∂F/∂c), from the core's partials."""
     k, i_pm, c_pm = p
-    a = i + i_pm
-    b = c + c_pm
-    return np.stack([a * a / b**2, 2.0 * k * a / b**2, -2.0 * k * a * a / b**3], axis=-1)
+    e = _UNIT_LAW.evaluate(i + i_pm, c + c_pm)
+    return np.stack([e.lift, k * e.lift_d_current, k * e.lift_d_gap], axis=-1)
+
+
+def _ems(p, i, c):
+    """The EMS law with a gap offset, ``(k, c0)``: the EM-PM law with ``i_pm = 0``."""
+    return _empm((p[0], 0.0, p[1]), i, c)
+
+
+def _ems_jac(p, i, c):
+    return _empm_jac((p[0], 0.0, p[1]), i, c)[:, [0, 2]]
 
 
 def _nonlinear_fit(model, jac, p0, scale, lower, i, c, f, s):
@@ -369,16 +383,9 @@ def fit_ems(current, gap, force, *, offset: bool = False, sigma=None) -> EmsFit:
     c_min = float(np.min(c))
     p0[1] = max(p0[1], -0.5 * c_min)
 
-    def model(p, i, c):
-        return p[0] * i * i / (c + p[1]) ** 2
-
-    def jac(p, i, c):
-        b = c + p[1]
-        return np.stack([i * i / b**2, -2.0 * p[0] * i * i / b**3], axis=-1)
-
     scale = np.array([abs(p0[0]), max(abs(p0[1]), c_min)])
     lower = np.array([0.0, -(1.0 - 1e-9) * c_min])
-    values, cov, r, dof = _nonlinear_fit(model, jac, p0, scale, lower, i, c, f, s)
+    values, cov, r, dof = _nonlinear_fit(_ems, _ems_jac, p0, scale, lower, i, c, f, s)
     return _result(EmsFit, ("k", "c0"), values, cov, r, dof)
 
 

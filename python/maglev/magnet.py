@@ -400,9 +400,15 @@ def _check_timing(controller) -> None:
         raise TypeError(f"sampling = {controller.sampling!r}: must be a maglev.Sampling or None")
 
 
-def _reference_spec(reference: Reference) -> dict:
-    times, values = reference.as_arrays()
-    return {"times": times.tolist(), "values": values.tolist()}
+def _timing_spec(controller) -> dict:
+    """The spec of the fields every controller shares (see :func:`_check_timing`)."""
+    times, values = controller.reference.as_arrays()
+    return {
+        "on_time": float(controller.on_time),
+        "off_time": None if controller.off_time is None else float(controller.off_time),
+        "reference": {"times": times.tolist(), "values": values.tolist()},
+        "sampling": None if controller.sampling is None else controller.sampling.spec(),
+    }
 
 
 @dataclass(frozen=True)
@@ -451,10 +457,7 @@ class PdController:
             "k_p": float(self.k_p),
             "k_d": float(self.k_d),
             "i_bias": float(self.i_bias),
-            "on_time": float(self.on_time),
-            "off_time": None if self.off_time is None else float(self.off_time),
-            "reference": _reference_spec(self.reference),
-            "sampling": None if self.sampling is None else self.sampling.spec(),
+            **_timing_spec(self),
         }
 
 
@@ -516,10 +519,7 @@ class StateFeedbackController:
             "k_current": float(self.k_current),
             "u_bias": float(self.u_bias),
             "i_bias": float(self.i_bias),
-            "on_time": float(self.on_time),
-            "off_time": None if self.off_time is None else float(self.off_time),
-            "reference": _reference_spec(self.reference),
-            "sampling": None if self.sampling is None else self.sampling.spec(),
+            **_timing_spec(self),
         }
 
 

@@ -4,7 +4,7 @@
 //! gap-sensor noise and quantisation).
 
 pub mod reference;
-mod sampling;
+pub mod sampling;
 
 pub use reference::PiecewiseLinear;
 pub use sampling::Sampling;

@@ -58,20 +58,31 @@ impl Sampling {
 
     /// The sample number of an instant `t` [s] within a small tolerance of `k T`, if any.
     pub fn sample_number(&self, t: f64) -> Option<u64> {
-        let k = (t / self.period).round();
-        let tolerance = 1e-9 * self.period + 1e-14 * t.abs();
-        (k >= 0.0 && (t - k * self.period).abs() <= tolerance).then_some(k as u64)
+        sample_number(self.period, t)
     }
 
     /// The first sample instant after `t` [s] (strictly, beyond the tolerance of
     /// [`Sampling::sample_number`]).
     pub fn next_after(&self, t: f64) -> f64 {
-        let mut k = (t / self.period).floor() + 1.0;
-        if self.sample_number(t).is_some() {
-            k = k.max((t / self.period).round() + 1.0);
-        }
-        k * self.period
+        next_instant(self.period, t)
     }
+}
+
+/// The number `k` of the instant `k·period` within a small tolerance of `t` [s], if any.
+pub fn sample_number(period: f64, t: f64) -> Option<u64> {
+    let k = (t / period).round();
+    let tolerance = 1e-9 * period + 1e-14 * t.abs();
+    (k >= 0.0 && (t - k * period).abs() <= tolerance).then_some(k as u64)
+}
+
+/// The first instant `k·period` after `t` [s] (strictly, beyond the tolerance of
+/// [`sample_number`]).
+pub fn next_instant(period: f64, t: f64) -> f64 {
+    let mut k = (t / period).floor() + 1.0;
+    if sample_number(period, t).is_some() {
+        k = k.max((t / period).round() + 1.0);
+    }
+    k * period
 }
 
 #[cfg(test)]

@@ -47,30 +47,6 @@ pub struct LawSample {
     pub clamped: u8,
 }
 
-impl LawSample {
-    /// The same sample carrying `factor` times every quantity (one of `N` segments: `1/N`).
-    #[inline]
-    pub fn scaled(mut self, factor: f64) -> Self {
-        for v in [
-            &mut self.lift,
-            &mut self.lift_d_current,
-            &mut self.lift_d_gap,
-            &mut self.lift_d_lateral,
-            &mut self.guidance,
-            &mut self.guidance_d_current,
-            &mut self.guidance_d_gap,
-            &mut self.guidance_d_lateral,
-            &mut self.flux,
-            &mut self.flux_d_current,
-            &mut self.flux_d_gap,
-            &mut self.flux_d_lateral,
-        ] {
-            *v *= factor;
-        }
-        self
-    }
-}
-
 /// What the time loop needs of a law at one segment: the forces and the flux linkage's
 /// partials (incremental inductance and back-EMF coefficients), without the forces'
 /// partials that only linearisation uses.
@@ -336,25 +312,6 @@ impl ForceLaw {
     pub fn dynamics(&self, current: f64, gap: f64, lateral: f64) -> LawDynamics {
         match self {
             ForceLaw::Table(table) => table.dynamics(current, gap, lateral),
-            ForceLaw::EmPm {
-                k,
-                i_pm,
-                c_pm,
-                pole_width: None,
-                leakage_inductance,
-            } => {
-                let a = current + i_pm;
-                let b = gap + c_pm;
-                let kb = k / b;
-                LawDynamics {
-                    lift: kb * a * a / b,
-                    guidance: 0.0,
-                    flux_d_current: 2.0 * kb + leakage_inductance,
-                    flux_d_gap: -2.0 * kb * a / b,
-                    flux_d_lateral: 0.0,
-                    clamped: 0,
-                }
-            }
             _ => {
                 let s = self.evaluate(current, gap, lateral);
                 LawDynamics {
@@ -638,14 +595,5 @@ mod tests {
         };
         let i1 = lin.equilibrium_current(650.0, 3.2e-3).unwrap();
         assert!((lin.force(i1, 3.2e-3) - 650.0).abs() < 1e-9);
-    }
-
-    #[test]
-    fn segments_sum_to_the_whole() {
-        let law = empm(Some(0.02));
-        let whole = law.evaluate(1.2, 2.7e-3, 1e-3);
-        let part = whole.scaled(1.0 / 3.0);
-        assert!((3.0 * part.lift - whole.lift).abs() < 1e-10);
-        assert!((3.0 * part.flux_d_current - whole.flux_d_current).abs() < 1e-14);
     }
 }

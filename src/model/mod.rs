@@ -73,10 +73,9 @@ impl Model {
 
     /// The first sample instant strictly after `t` [s], or `+∞` without sampled parts.
     pub fn next_sample_after(&self, t: f64) -> f64 {
-        self.magnets
+        self.sample_periods
             .iter()
-            .filter_map(|m| m.controller.as_ref()?.sampling.as_ref())
-            .map(|s| s.next_after(t))
+            .map(|&period| crate::control::sampling::next_instant(period, t))
             .fold(f64::INFINITY, f64::min)
     }
 

@@ -1,6 +1,6 @@
 """The EM-PM hybrid conveyor of seeds 001/002: the reference model and its lift-off run.
 
-Reference parameters (``../shared/DESIGN.md``, documented in ``docs/model.md``): 280 kg
+Reference parameters (the project's design defaults, documented in ``docs/model.md``): 280 kg
 (230 kg conveyor + 50 kg load) as a uniform 1.2 × 1.0 × 0.3 m box; four magnets at
 (±0.5, ±0.4) m from the centre of mass under two rails at y = ±0.4 m; EM-PM law
 F = K (i + i_pm)²/(c + c_pm)² with K = 2.4639e-4 N·m²/A², i_pm = 9.1 A, c_pm = 2.4 mm; pole
