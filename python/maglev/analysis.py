@@ -55,7 +55,6 @@ from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from scipy import signal
 
 from maglev._maglev import InvalidParameterError
 
@@ -335,6 +334,8 @@ def psd(
     maglev.InvalidParameterError
         ``t`` not uniformly sampled, fewer than 2 samples, bad window bounds, bad ``nperseg``.
     """
+    from scipy import signal  # here, not at the top: slow to import
+
     ta = _time(t)
     xa = _data(x, ta.size)
     mask = _select(ta, t_start, t_end)
@@ -485,6 +486,8 @@ def iso2631_weighting(kind: str = "k") -> tuple[np.ndarray, np.ndarray]:
         Numerator and denominator coefficients in descending powers of s [rad/s], as
         ``scipy.signal.freqs`` takes them; the weighting itself is dimensionless.
     """
+    from scipy import signal  # here, not at the top: slow to import
+
     secs = _sections(_kind(kind))
     z = np.concatenate([s[0] for s in secs])
     p = np.concatenate([s[1] for s in secs])
@@ -541,6 +544,8 @@ def _digital_sos(kind: str, fs: float) -> np.ndarray:
     that it is exact at its characteristic frequency (f1, f2, f4, √(f5 f6)), or at fs/4 if
     that frequency lies above fs/4.
     """
+    from scipy import signal  # here, not at the top: slow to import
+
     rows = []
     for zeros, poles, gain, f_warp in _sections(kind):
         fw = min(f_warp, 0.25 * fs)
@@ -592,6 +597,8 @@ def iso2631_filter(t, a, kind: str = "k", *, method: str = "filter") -> np.ndarr
     numpy.ndarray (n, ...)
         Weighted signal, in the unit of ``a``.
     """
+    from scipy import signal  # here, not at the top: slow to import
+
     k = _kind(kind)
     _method(method)
     ta = _time(t)

@@ -32,14 +32,16 @@ import json
 import math
 import numbers
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 
 from maglev import _maglev
 from maglev._maglev import InvalidParameterError
 from maglev._validate import finite, non_negative, positive
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 DEFAULT_GRAVITY = 9.80665
 """Standard gravity [m/s²], the default ``gravity`` of :func:`balancing_cant` and :func:`curve`."""
@@ -369,6 +371,8 @@ class Alignment:
         data = {"s": arr}
         for key in EVALUATE_COLUMNS[1:]:
             data[key] = np.asarray(raw[key], dtype=float)
+        import pandas as pd  # here, not at the top: slow to import
+
         return pd.DataFrame(data, columns=list(EVALUATE_COLUMNS))
 
     def track_frame(self, s) -> tuple[np.ndarray, np.ndarray]:

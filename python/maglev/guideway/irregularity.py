@@ -32,7 +32,6 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-import pandas as pd
 import scipy.fft
 import scipy.integrate
 
@@ -342,6 +341,8 @@ class Profile:
         """
         z_scale = _unit("unit", unit)
         s_scale = _unit("s_unit", s_unit)
+        import pandas as pd  # here, not at the top: slow to import
+
         table = pd.read_csv(path, comment="#")
         missing = [c for c in (s_column, z_column) if c not in table.columns]
         if missing:
@@ -368,6 +369,8 @@ class Profile:
         header row, at full precision (a round trip through :meth:`from_csv` is exact in m)."""
         scale = _unit("unit", unit)
         z = self.z if scale == 1.0 else self.z / scale
+        import pandas as pd  # here, not at the top: slow to import
+
         pd.DataFrame({s_column: self.s, z_column: z}).to_csv(
             path, index=False, float_format="%.17g"
         )

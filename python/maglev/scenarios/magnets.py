@@ -13,10 +13,9 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 
 from maglev import analysis
 from maglev._maglev import InvalidParameterError
@@ -25,6 +24,9 @@ from maglev.fitting import EmPmFit, fit_empm
 from maglev.result import Result
 from maglev.scenarios.conveyor import GRAVITY, ConveyorDesign, conveyor_liftoff
 from maglev.tables import ForceTable
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = [
     "MAGNET_MODEL_VARIANTS",
@@ -698,4 +700,6 @@ def magnet_model_study(
         **liftoff,
     }
     findings = _findings(cases, fit, t_up, t_down)
+    import pandas as pd  # here, not at the top: slow to import
+
     return MagnetModelStudy(cases, pd.DataFrame(rows), fit, findings, window, meta)

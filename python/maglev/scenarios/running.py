@@ -16,10 +16,9 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 
 from maglev import analysis
 from maglev._maglev import InvalidParameterError
@@ -40,6 +39,9 @@ from maglev.guideway.alignment import Alignment
 from maglev.result import Result
 from maglev.scenarios.conveyor import CORNERS, ConveyorDesign, TrackRun
 from maglev.simulation import simulate
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 START_X = 1.0
 """Car-body centre position at t = 0 along the guideway [m] (the rear poles on the rail)."""
@@ -265,24 +267,15 @@ class RunningStudy:
     window: tuple[float, float] = (1.0, math.inf)
 
     def plot(self, path=None):
-        """Standard deviation of the gap and of the car-body acceleration at sensor 1 against
-        the case, like seed 002 Fig. 15."""
-        from matplotlib.figure import Figure
+        """Standard deviation and peak of the gap deviation and of the car-body acceleration
+        at sensor 1 per case, against the ±1 mm allowance and the 1 m/s² specification, like
+        seed 002 Fig. 15 (see :func:`maglev.plot.plot_running_study`); saved to ``path`` if
+        given."""
+        from ..plot import plot_running_study
 
-        fig = Figure(figsize=(8, 4.5), layout="constrained")
-        ax_gap, ax_acc = fig.subplots(1, 2)
-        labels = list(self.table["label"])
-        x = np.arange(len(labels))
-        ax_gap.bar(x, self.table["gap_std_mm"], color="tab:blue")
-        ax_acc.bar(x, self.table["acceleration_std"], color="tab:orange")
-        for ax, unit in ((ax_gap, "gap std, sensor 1 [mm]"), (ax_acc, "car-body acc. std [m/s²]")):
-            ax.set_xticks(x, labels, rotation=30, ha="right")
-            ax.set_ylabel(unit)
-            ax.grid(True, axis="y", alpha=0.3)
-        fig.suptitle("Running at constant speed over the irregular rail")
-        if path is not None:
-            fig.savefig(path, dpi=150)
-        return fig
+        return plot_running_study(
+            self, path, gap_allowance=GAP_ALLOWANCE, acceleration_spec=ACCELERATION_SPEC
+        )
 
 
 def running_stiffness_study(
@@ -321,6 +314,8 @@ def running_stiffness_study(
             }
         )
         results[label] = r
+    import pandas as pd  # here, not at the top: slow to import
+
     return RunningStudy(pd.DataFrame(rows), results, (window_start, math.inf))
 
 

@@ -7,14 +7,16 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 
 from maglev import analysis
 from maglev.result import Result
 from maglev.scenarios.conveyor import ConveyorDesign, conveyor_liftoff, liftoff_model
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 SEED_002_STIFFNESSES = (22.5e3, 25.0e3, 27.5e3, 30.0e3, 32.5e3)
 """Guide spring stiffnesses of seed 002 Figs 13–15 [N/m]."""
@@ -179,6 +181,8 @@ def secondary_stiffness_sweep(
             }
         )
         cases.append(SweepCase(label, k, result, lin.eigenvalues, verdict))
+    import pandas as pd  # here, not at the top: slow to import
+
     table = pd.DataFrame(rows)
     meta = {"damping_ratio": damping_ratio, "gap_tolerance": gap_tolerance, **liftoff}
     return StiffnessSweep(cases=cases, table=table, window=window, meta=meta)
