@@ -1,6 +1,6 @@
 """Independent plain NumPy/SciPy reference model of the conveyor lift-off (test oracle, baseline).
 
-This module re-implements the reference conveyor of ``DESIGN.md`` ("Reference conveyor")
+This module re-implements the reference conveyor of ``docs/model.md`` ("The reference conveyor")
 without using any part of ``maglev``: one rigid body (the conveyor) hanging under a flat,
 ground-fixed rail at world z = 0 (rail normal n = +z), four U-core magnets with
 segmented pole faces, landing and stuck stops at the four corners, a first-order current

@@ -1,13 +1,13 @@
 """The Python API of the curved guideway: sections, alignments, ``curve()``, the track frame
 and track rails in the model builder.
 
-Truths used here, none taken from maglev: the JSON spec written out by hand (from
-``curved_spec.md``); the balancing cant ``−atan(κ v²/g)`` and the heading change
+Truths used here, none taken from maglev: the JSON spec written out by hand (the sections of
+``docs/track.md``, "Alignment"); the balancing cant ``−atan(κ v²/g)`` and the heading change
 ``κ_end·L/2`` of a clothoid from κ = 0; a circular arc of radius R from the origin heading
 +x, ``x = R sin(s/R)``, ``y = R (1 − cos(s/R))``; a clothoid from κ = 0 as Fresnel integrals
-(``scipy.special.fresnel``): with ``A = √(L/κ_end)`` and ``a = A√π``,
-``x = a C(s/a)``, ``y = a S(s/a)``, ``ψ = s²/(2A²)``; the track frame ``Rz(ψ)·Rx(φ)``
-written out here. Units: SI (m, rad, 1/m).
+(``scipy.special.fresnel``): with ``A = √(L/κ_end)`` and ``a = A√π``, ``x = a C(s/a)``,
+``y = a S(s/a)``, ``ψ = s²/(2A²)``; the track frame ``Rz(ψ)·Rx(φ)`` written out here.
+Units: SI (m, rad, 1/m).
 """
 
 from __future__ import annotations

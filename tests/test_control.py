@@ -19,7 +19,8 @@ from maglev.control import (
     ramp_reference,
 )
 
-# Reference conveyor corner (DESIGN): 280 kg / 4, linearised EM-PM law at 3 mm.
+# Reference conveyor corner (docs/model.md, "The reference conveyor"): 280 kg / 4, linearised
+# EM-PM law at 3 mm.
 M, KC, KI = 70.0, 254246.0, 152.32
 Q_REF, R_REF = (4e6, 4e2), 0.25
 

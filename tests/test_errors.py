@@ -1,7 +1,8 @@
 """Bad input raises a clear maglev exception naming the parameter, and no Rust panic escapes.
 
-Each case must raise ``maglev.MaglevError`` that is also a ``ValueError`` (the DESIGN's
-"clear Python exception naming the parameter"), with the parameter's name in the message.
+Each case must raise ``maglev.MaglevError`` that is also a ``ValueError`` (the project's
+rule: "a clear Python exception naming the parameter"), with the parameter's name in the
+message.
 A ``pyo3_runtime.PanicException`` derives from ``BaseException``, not ``Exception``, so it is
 caught separately and reported as a failure.
 """

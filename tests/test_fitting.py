@@ -3,7 +3,7 @@ seeded noise, and on the shipped EM-PM conveyor table.
 
 Truths used here: the parameters that generated each synthetic table; a Monte Carlo of
 independent noisy tables (seeded numpy Generator) for the standard errors; the reference
-conveyor law K = 2.4639e-4 N·m²/A², i_pm = 9.1 A, c_pm = 2.4 mm (DESIGN.md). Units: SI.
+conveyor law K = 2.4639e-4 N·m²/A², i_pm = 9.1 A, c_pm = 2.4 mm (docs/model.md). Units: SI.
 """
 
 from __future__ import annotations

@@ -18,7 +18,7 @@ import pytest
 from maglev.scenarios import conveyor_liftoff, liftoff_model
 from scipy.optimize import brentq, fsolve
 
-# Reference conveyor (DESIGN.md "Reference conveyor"), written out independently.
+# Reference conveyor (docs/model.md, "The reference conveyor"), written out independently.
 K = 2.4639e-4  # N·m²/A²
 I_PM = 9.1  # A
 C_PM = 2.4e-3  # m

@@ -45,7 +45,7 @@ from maglev.scenarios.conveyor import ConveyorDesign
 from scipy.optimize import linear_sum_assignment
 
 G = 9.80665  # m/s²
-K, I_PM, C_PM = 2.4639e-4, 9.1, 2.4e-3  # EM-PM law of the reference magnet (DESIGN)
+K, I_PM, C_PM = 2.4639e-4, 9.1, 2.4e-3  # EM-PM law of the reference magnet (docs/model.md)
 
 
 def match(actual, expected, rel: float) -> None:

@@ -18,7 +18,8 @@ from hypothesis import strategies as st
 from maglev import EmPmLaw
 from maglev.scenarios import ConveyorDesign, conveyor_liftoff, liftoff_model
 
-# Reference magnet and conveyor (DESIGN.md "Reference conveyor"), written out independently.
+# Reference magnet and conveyor (docs/model.md, "The reference conveyor"), written out
+# independently.
 K = 2.4639e-4  # N·m²/A²
 I_PM = 9.1  # A
 C_PM = 2.4e-3  # m

@@ -34,7 +34,7 @@ def equilibrium_state(p: rm.Params) -> np.ndarray:
 
 
 def test_lqr_gains_match_design_figures():
-    # DESIGN.md: about 6.0 A/mm and 0.084 A s/mm for 280 kg.
+    # docs/model.md ("Gains"): about 6.0 A/mm and 0.084 A s/mm for 280 kg.
     assert P.k_p / 1e3 == pytest.approx(6.0, abs=0.05)
     assert P.k_d / 1e3 == pytest.approx(0.084, abs=0.001)
     # Closed loop of the per-corner linear model is stable with these gains.

@@ -3,9 +3,10 @@
 Everything here is slow, rare, design-time work done in Python with SciPy; the controller
 that runs every time step lives in the Rust core and only receives the numbers computed here.
 
-Sign conventions follow the package (see DESIGN): the gap ``c`` [m] is positive when the
-pole is clear of the rail, the attraction force is positive, ``k_c = -dF/dc > 0`` [N/m] and
-``k_i = dF/di > 0`` [N/A]. The per-corner linearised model about an equilibrium is
+Sign conventions follow the package (``docs/model.md``, "Force laws"): the gap ``c`` [m] is
+positive when the pole is clear of the rail, the attraction force is positive,
+``k_c = -dF/dc > 0`` [N/m] and ``k_i = dF/di > 0`` [N/A]. The per-corner linearised model
+about an equilibrium is
 
     m Δc̈ = k_c Δc − k_i Δi,
 

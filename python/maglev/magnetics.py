@@ -629,7 +629,7 @@ def ems_u_magnet(**overrides) -> UCoreMagnet:
 
 
 def empm_conveyor_magnet(**overrides) -> UCoreMagnet:
-    """The EM-PM hybrid magnet of the reference conveyor (seeds 001/002, ``DESIGN``).
+    """The EM-PM hybrid magnet of the reference conveyor (seeds 001/002, ``docs/model.md``).
 
     U-core with two 150 × 20 mm poles, 500 turns, a 5 mm NdFeB magnet (μ_rec = 1.05) in the
     core, iron path 0.25 m with the pole area as cross-section, no leakage, no fringing. With

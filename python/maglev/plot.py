@@ -1,5 +1,6 @@
-"""Figures like the seeds': gap and coil-current histories of the four corners, runs
-through curves, force tables (seed 000 Figs 5–6) and the magnet-model study.
+"""Figures like the seeds': gap and coil-current histories of the four corners with their
+events, runs through curves, the running stiffness study (seed 002 Fig. 15), force tables
+(seed 000 Figs 5–6) and the magnet-model study.
 
 The figures are built on :class:`matplotlib.figure.Figure` directly, not through pyplot: no
 global figure state, no GUI backend, nothing opened on screen, and saving renders with Agg,
@@ -25,6 +26,7 @@ __all__ = [
     "plot_force_vs_current",
     "plot_liftoff",
     "plot_magnet_models",
+    "plot_running_study",
     "reference_gap",
 ]
 
@@ -96,6 +98,153 @@ def _evaluate(func, ts: np.ndarray) -> np.ndarray:
 # which is slow on long runs).
 _LEGEND = {"loc": "upper left", "bbox_to_anchor": (1.01, 1.0), "fontsize": "small"}
 
+# One look per corner: colour, line style, width and a hollow marker, widest first, so that
+# corners that coincide (a symmetric run) still show as four distinct lines.
+_CORNER_STYLES = (
+    {"ls": "-", "lw": 2.6, "marker": "o"},
+    {"ls": "--", "lw": 2.0, "marker": "s"},
+    {"ls": "-.", "lw": 1.5, "marker": "^"},
+    {"ls": ":", "lw": 1.2, "marker": "x"},
+)
+
+# Event kinds and their marker colour; anything else is drawn grey.
+_EVENT_COLORS = {
+    "liftoff": "tab:green",
+    "touchdown": "tab:brown",
+    "contact": "tab:purple",
+    "rail_contact": "tab:red",
+    "collision": "tab:red",
+    "unstable": "tab:red",
+}
+_MAX_EVENT_MARKS = 12
+
+
+def _corner_style(k: int, n_samples: int) -> dict[str, Any]:
+    """Line keywords of corner ``k``: colour, style, width and markers every ~1/12 of the
+    run, staggered between corners so that coinciding lines show every marker."""
+    style = dict(_CORNER_STYLES[k % len(_CORNER_STYLES)])
+    step = max(n_samples // 12, 1)
+    style.update(
+        color=f"C{k % 10}",
+        markevery=(((k % len(_CORNER_STYLES)) * step) // len(_CORNER_STYLES), step),
+        ms=5.0,
+        mfc="none",
+    )
+    return style
+
+
+def _spread_note(values: np.ndarray, scale: float, unit: str) -> str | None:
+    """A note when the columns of ``values`` (n, m) coincide to 1 % of their range: their
+    largest spread across columns, in ``unit`` (``values`` times ``scale``); else None."""
+    v = np.asarray(values, dtype=float)
+    if v.ndim != 2 or v.shape[1] < 2 or v.shape[0] == 0:
+        return None
+    finite = np.isfinite(v).all(axis=1)
+    if not finite.any():
+        return None
+    v = v[finite] * scale
+    spread = float(np.max(np.ptp(v, axis=1)))
+    span = float(np.ptp(v))
+    if span == 0.0 or spread > 0.01 * span:
+        return None
+    size = "below 0.001" if spread < 1e-3 else f"{spread:.2g}"
+    return f"all {v.shape[1]} corners coincide (largest spread {size} {unit})"
+
+
+def _event_groups(events: Any, status: Any = None) -> list[tuple[float, str, str]]:
+    """Events grouped by kind and time (to 1 µs): (time [s], kind, label) in time order,
+    plus the run's stop when its status says it did not complete."""
+    groups: dict[tuple[str, float], list[str]] = {}
+    for e in events or ():
+        key = (str(e.kind), round(float(e.time), 6))
+        groups.setdefault(key, []).append(str(e.element))
+    out = []
+    for (kind, time), elements in groups.items():
+        if len(elements) == 1:
+            where = f" ({elements[0]})" if elements[0] else ""
+        else:
+            where = f" ×{len(elements)}"
+        out.append((time, kind, f"{kind}{where}, {time:.4g} s"))
+    if status is not None and not getattr(status, "completed", True):
+        time = float(getattr(status, "time", np.nan))
+        kind = str(getattr(status, "kind", "stopped"))
+        if np.isfinite(time) and (kind, round(time, 6)) not in groups:
+            out.append((time, kind, f"run stopped: {kind}, {time:.4g} s"))
+    out.sort(key=lambda g: g[0])
+    return out
+
+
+def _mark_events(
+    axes: Any,
+    groups: list[tuple[float, str, str]],
+    *,
+    scale: float = 1.0,
+    offset: float = 0.0,
+    labels: bool = True,
+    inside: bool = False,
+) -> None:
+    """Vertical lines on every axis in ``axes`` at ``offset + scale · time`` of each event
+    (default the time [s]; a start station and a speed give the station [m]), labelled on
+    the first axis (above it, or with ``inside`` just above its bottom, left of each line); at
+    most ``_MAX_EVENT_MARKS``."""
+    if not groups:
+        return
+    shown = groups[:_MAX_EVENT_MARKS]
+    for ax in axes:
+        for time, kind, _ in shown:
+            # vlines (a collection, not a Line2D): the data lines stay the axes' only lines.
+            ax.vlines(
+                offset + time * scale,
+                0.0,
+                1.0,
+                transform=ax.get_xaxis_transform(),
+                colors=_EVENT_COLORS.get(kind, "0.4"),
+                linestyles=(0, (4, 3)),
+                linewidths=0.9,
+            )
+    if not labels:
+        return
+    first = axes[0]
+    # Labels horizontal; successive ones alternate between two rows so that events close in
+    # time stay legible.
+    for n, (time, kind, label) in enumerate(shown):
+        row = 9 * (n % 2)
+        first.annotate(
+            label,
+            xy=(offset + time * scale, 0.0 if inside else 1.0),
+            xycoords=("data", "axes fraction"),
+            xytext=(-3, 3 + row) if inside else (0, 2 + row),
+            textcoords="offset points",
+            ha="right" if inside else "center",
+            va="bottom",
+            fontsize="x-small",
+            color=_EVENT_COLORS.get(kind, "0.3"),
+        )
+    if len(groups) > len(shown):
+        first.annotate(
+            f"… {len(groups) - len(shown)} more events not marked",
+            xy=(1.0, 0.02),
+            xycoords="axes fraction",
+            ha="right",
+            va="bottom",
+            fontsize="x-small",
+        )
+
+
+def _note(ax: Any, text: str | None, x: float = 0.99, y: float = 0.04) -> None:
+    """A small boxed note in ``ax`` at axes fraction (x, y), right-aligned at x = 0.99 and
+    centred otherwise (nothing when ``text`` is None)."""
+    if text:
+        ax.annotate(
+            text,
+            xy=(x, y),
+            xycoords="axes fraction",
+            ha="right" if x >= 0.99 else "center",
+            va="bottom",
+            fontsize="x-small",
+            bbox={"boxstyle": "round,pad=0.2", "fc": "white", "ec": "0.7", "alpha": 0.9},
+        )
+
 
 def plot_liftoff(
     result: Result,
@@ -105,10 +254,16 @@ def plot_liftoff(
     title: str | None = None,
     dpi: float = 150.0,
 ) -> Figure:
-    """Two stacked panels over time: corner gaps [mm] with the reference, coil currents [A].
+    """Two stacked panels over time: corner gaps [mm] with the reference, coil currents [A],
+    and the run's events.
 
-    Like seed 001 Figs 9–10 and seed 002 Fig 6. The reference gap is drawn dashed when
-    ``result.meta["reference"]`` is present (see :func:`reference_gap` for the forms accepted).
+    Like seed 001 Figs 9–10 and seed 002 Fig 6. The reference gap is drawn dashed black when
+    ``result.meta["reference"]`` is present (see :func:`reference_gap` for the forms
+    accepted). Each corner has its own colour, line style, width and marker, so corners that
+    coincide stay visible; when they coincide a note gives their largest spread. Events
+    (lift-off, touchdown, contact, instability …, grouped by kind and time) are vertical
+    dashed lines labelled with kind and time [s]; a run that stopped early is marked where
+    it stopped.
 
     Parameters
     ----------
@@ -131,24 +286,25 @@ def plot_liftoff(
     fig = Figure(figsize=(9.0, 6.0), layout="constrained")
     ax_gap, ax_cur = fig.subplots(2, 1, sharex=True)
     t = result.t
-    colors = [f"C{k % 10}" for k in range(len(result.magnet_names))]
+    styles = [_corner_style(k, t.size) for k in range(len(result.magnet_names))]
 
     for j, name in enumerate(result.magnet_names):
-        ax_gap.plot(t, result.gap[:, j] * 1e3, color=colors[j], lw=1.2, label=name)
+        ax_gap.plot(t, result.gap[:, j] * 1e3, label=name, **styles[j])
     ref = reference_gap(result.meta.get("reference"), t)
     if ref is not None:
         ax_gap.plot(ref[0], ref[1] * 1e3, color="k", ls="--", lw=1.0, label="reference")
     ax_gap.set_ylabel("air gap [mm]")
     ax_gap.grid(True, alpha=0.3)
     ax_gap.legend(**_LEGEND)
+    _note(ax_gap, _spread_note(result.gap, 1e6, "µm"), x=0.5, y=0.55)
 
     for j, name in enumerate(result.magnet_names):
-        ax_cur.plot(t, result.current[:, j], color=colors[j], lw=1.2, label=name)
+        ax_cur.plot(t, result.current[:, j], label=name, **styles[j])
         if show_command:
             ax_cur.plot(
                 t,
                 result.current_ref[:, j],
-                color=colors[j],
+                color=styles[j]["color"],
                 ls=":",
                 lw=1.0,
                 label=f"{name} (command)",
@@ -157,8 +313,10 @@ def plot_liftoff(
     ax_cur.set_xlabel("time [s]")
     ax_cur.grid(True, alpha=0.3)
     ax_cur.legend(**_LEGEND)
+    _note(ax_cur, _spread_note(result.current, 1e3, "mA"), x=0.5, y=0.55)
     if t.size > 1:
         ax_cur.set_xlim(float(t[0]), float(t[-1]))
+    _mark_events((ax_gap, ax_cur), _event_groups(result.events, getattr(result, "status", None)))
 
     fig.suptitle(title or result.meta.get("title") or "Gap and coil current of each magnet")
     if path is not None:
@@ -211,9 +369,10 @@ def plot_curve_passage(
     start: float = 1.0,
     dpi: int = 150,
 ):
-    """A run through a curve: the alignment's plan view with its curvature and cant, and
-    every corner's gap deviation from nominal against the track coordinate of the car
-    centre, one column per result.
+    """A run through a curve: the alignment's plan view, its curvature [1/km] (left axis) and
+    cant [°] (right axis) against the track coordinate, and every corner's gap deviation
+    from nominal [mm] against the track coordinate of the car centre, one column per result,
+    with the ±1 mm allowance and the runs' events marked.
 
     Parameters
     ----------
@@ -221,11 +380,14 @@ def plot_curve_passage(
         The guideway the runs rode.
     results : mapping of str to Result
         Runs to compare (label → result), e.g. rigid and with a secondary suspension; each
-        with ``meta["speed"]`` [m/s] (as :func:`maglev.scenarios.conveyor_running` gives).
+        with ``meta["speed"]`` [m/s] (as :func:`maglev.scenarios.conveyor_running` gives)
+        and, optionally, ``meta["design"]["gap_nominal"]`` [m] (default 3 mm).
     path : path-like, optional
         Where to save the figure (PNG at ``dpi``).
     start : float, default 1.0
         Track coordinate of the car centre at t = 0 [m].
+    dpi : int, default 150
+        Resolution when saving [dots per inch].
 
     Returns
     -------
@@ -243,28 +405,139 @@ def plot_curve_passage(
     plan.set_aspect("equal", adjustable="datalim")
     plan.set_xlabel("x [m]")
     plan.set_ylabel("y [m]")
-    plan.set_title("plan view (joints ●)")
+    plan.set_title("plan view (section joints ●)", fontsize="medium")
     profile = fig.add_subplot(grid[0, 1:])
-    profile.plot(s, geometry["curvature"] * 1e3, color="tab:blue", label="curvature [1/km]")
-    profile.plot(s, np.degrees(geometry["cant"]) * 10.0, color="tab:orange", label="cant [0.1°]")
-    profile.set_xlabel("s [m]")
-    profile.legend(loc="best")
+    (curvature,) = profile.plot(s, geometry["curvature"] * 1e3, color="tab:blue", label="curvature")
+    profile.set_xlabel("track coordinate s [m]")
+    profile.set_ylabel("curvature [1/km]", color="tab:blue")
+    profile.tick_params(axis="y", colors="tab:blue")
     profile.grid(True, alpha=0.3)
+    cant_axis = profile.twinx()
+    (cant,) = cant_axis.plot(
+        s, np.degrees(geometry["cant"]), color="tab:orange", ls="--", label="cant"
+    )
+    cant_axis.set_ylabel("cant [°]", color="tab:orange")
+    cant_axis.tick_params(axis="y", colors="tab:orange")
+    profile.legend(handles=[curvature, cant], loc="center", fontsize="small")
+    profile.set_title("curvature and cant along the track", fontsize="medium")
+    axes = []
     for column, (label, r) in enumerate(results.items()):
-        ax = fig.add_subplot(grid[1, column])
-        station = start + float(r.meta.get("speed", 0.0)) * r.t
+        ax = fig.add_subplot(grid[1, column], sharey=axes[0] if axes else None)
+        axes.append(ax)
+        speed = float(r.meta.get("speed", 0.0))
+        nominal = float((r.meta.get("design") or {}).get("gap_nominal", 3e-3))
+        station = start + speed * r.t
+        deviation = (r.gap - nominal) * 1e3
         for k, name in enumerate(r.magnet_names):
-            ax.plot(station, (r.gap[:, k] - 3e-3) * 1e3, label=name)
-        ax.axhline(1.0, color="k", lw=0.6, ls="--")
-        ax.axhline(-1.0, color="k", lw=0.6, ls="--")
+            ax.plot(station, deviation[:, k], label=name, **_corner_style(k, r.t.size))
+        ax.axhline(1.0, color="k", lw=0.7, ls="--", label="±1 mm allowance")
+        ax.axhline(-1.0, color="k", lw=0.7, ls="--")
         ax.set_xlabel("car centre s [m]")
-        ax.set_ylabel("gap − 3 mm [mm]")
-        ax.set_title(label)
+        ax.set_ylabel(f"gap − {nominal * 1e3:g} mm [mm]")
+        peak = np.nanmax(np.abs(deviation)) if np.isfinite(deviation).any() else np.nan
+        ax.set_title(f"{label}: peak |deviation| {peak:.2f} mm", fontsize="medium")
         ax.grid(True, alpha=0.3)
-        if column == 0:
-            ax.legend(fontsize=7, loc="best")
+        groups = _event_groups(r.events, getattr(r, "status", None))
+        _mark_events([ax], groups, scale=speed, offset=start, inside=True)
+        _note(ax, _spread_note(r.gap, 1e6, "µm"))
+        if column == len(results) - 1:
+            ax.legend(**_LEGEND)
     if path is not None:
         fig.savefig(path, dpi=dpi)
+    return fig
+
+
+def plot_running_study(
+    study: Any,
+    path: str | os.PathLike | None = None,
+    *,
+    gap_allowance: float = 1.0e-3,
+    acceleration_spec: float = 1.0,
+    dpi: float = 150.0,
+) -> Figure:
+    """The running stiffness study (:func:`maglev.scenarios.running_stiffness_study`), like
+    seed 002 Fig. 15: per case, the standard deviation at sensor 1 (bars) and the peak
+    (markers, labelled pass/fail) of the gap deviation from nominal [mm; peak over all
+    corners] and of the car-body vertical acceleration at sensor 1 [m/s²], against the
+    specification lines the study judges the peaks by.
+
+    Parameters
+    ----------
+    study : maglev.scenarios.running.RunningStudy
+        The study; its ``table`` has the columns ``label``, ``gap_std_mm``,
+        ``gap_peak_dev_mm``, ``acceleration_std`` and ``acceleration_peak``.
+    path : str or path-like, optional
+        Save the figure there (format from the suffix); default not saved.
+    gap_allowance : float, default 1e-3
+        The gap allowance ±``gap_allowance`` [m] drawn on the gap panel (the study's
+        ``GAP_ALLOWANCE``).
+    acceleration_spec : float, default 1.0
+        The acceleration specification [m/s²] drawn on the acceleration panel (the study's
+        ``ACCELERATION_SPEC``).
+    dpi : float, default 150
+        Resolution when saving [dots per inch].
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    table = study.table
+    fig = Figure(figsize=(10.0, 4.8), layout="constrained")
+    ax_gap, ax_acc = fig.subplots(1, 2)
+    labels = [str(v) for v in table["label"]]
+    x = np.arange(len(labels))
+    panels = (
+        (
+            ax_gap,
+            table["gap_std_mm"],
+            table["gap_peak_dev_mm"],
+            gap_allowance * 1e3,
+            "tab:blue",
+            ("standard deviation, sensor 1", "peak |gap − nominal|, any corner"),
+            "gap deviation from nominal [mm]",
+            f"allowance ±{gap_allowance * 1e3:g} mm",
+        ),
+        (
+            ax_acc,
+            table["acceleration_std"],
+            table["acceleration_peak"],
+            acceleration_spec,
+            "tab:orange",
+            ("standard deviation, sensor 1", "peak |acceleration|, sensor 1"),
+            "car-body vertical acceleration [m/s²]",
+            f"specification {acceleration_spec:g} m/s²",
+        ),
+    )
+    for ax, std, peak, limit, color, names, ylabel, limit_label in panels:
+        std = np.asarray(std, dtype=float)
+        peak = np.asarray(peak, dtype=float)
+        ax.bar(x, std, color=color, alpha=0.85, label=names[0])
+        ax.plot(x, peak, "D", color="k", mfc="none", ms=6, ls="none", label=names[1])
+        ax.axhline(limit, color="tab:red", lw=1.2, ls="--", label=limit_label)
+        passed = peak <= limit
+        for xi, p, ok in zip(x, peak, passed, strict=True):
+            if np.isfinite(p):
+                ax.annotate(
+                    "pass" if ok else "fail",
+                    xy=(xi, p),
+                    xytext=(0, 5),
+                    textcoords="offset points",
+                    ha="center",
+                    fontsize="x-small",
+                    color="tab:green" if ok else "tab:red",
+                )
+        top = np.nanmax(np.concatenate([peak, std, [limit]]))
+        ax.set_ylim(0.0, 1.2 * top)
+        ax.set_xticks(x, labels, rotation=30, ha="right")
+        ax.set_xlabel("guide spring stiffness")
+        ax.set_ylabel(ylabel)
+        ax.grid(True, axis="y", alpha=0.3)
+        ax.legend(loc="upper right", fontsize="small")
+    window = getattr(study, "window", None)
+    since = f", from t = {window[0]:g} s" if window else ""
+    fig.suptitle(f"Running at constant speed over the irregular rail{since} (pass/fail on peaks)")
+    if path is not None:
+        fig.savefig(os.fspath(path), dpi=dpi)
     return fig
 
 
