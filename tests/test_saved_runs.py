@@ -186,7 +186,10 @@ def test_meta_of_every_supported_kind_round_trips(tmp_path):
             "empty": np.zeros((0, 3)),
             "read_only": ro,
             "nan": np.array([math.nan, 1.0]),
+            "same name": np.ones(2),
+            "same_name": np.zeros(2),  # both become variable meta.extra.arrays.same_name
         },
+        "np_str": np.str_("Ω"),
         "reference": Reference((0.0, 1.0), (3e-3, 5e-3)),
         "none": None,
     }
@@ -223,6 +226,8 @@ def test_load_of_a_missing_path_names_it(tmp_path):
         load(tmp_path)
     with pytest.raises(InvalidParameterError, match=r"path = 3: must be a file path"):
         load(3)
+    with pytest.raises(InvalidParameterError, match=r"must be in an existing directory"):
+        save_result(run("liftoff"), tmp_path / "no_dir" / "run.nc")
 
 
 def test_load_of_a_netcdf_file_that_is_not_a_maglev_run_names_it(tmp_path):

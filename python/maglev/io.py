@@ -135,7 +135,7 @@ class _Encoder:
     def encode(self, value: Any, path: list[str]) -> Any:
         import numpy as np
 
-        if value is None or isinstance(value, bool | str):
+        if value is None or type(value) in (bool, str):
             return value
         if isinstance(value, np.ndarray):
             return self._array(value, path)
@@ -330,9 +330,11 @@ def _scalar_attrs(obj: Mapping[str, Any], prefix: str, out: dict[str, Any]) -> N
             continue
         if isinstance(v, bool | np.bool_):
             out[name] = np.int8(v)
+        elif isinstance(v, str):
+            out[name] = str(v)  # also numpy.str_
         elif isinstance(v, int) and not -(2**63) <= v < 2**63:
             out[name] = str(v)  # beyond netCDF's 64-bit integers (exact in meta_json)
-        elif isinstance(v, str | int | float | np.integer | np.floating):
+        elif isinstance(v, int | float | np.integer | np.floating):
             out[name] = v
         elif type(v) is dict:
             _scalar_attrs(v, f"{name}.", out)
@@ -557,9 +559,13 @@ def save_result(result: Any, path: str | os.PathLike, model: Any = None) -> Path
     import tempfile
 
     path = _check_path(path)
+    directory = path.parent
+    if not directory.is_dir():
+        raise InvalidParameterError(
+            f"path = {str(path)!r}: must be in an existing directory ({str(directory)!r} is not)"
+        )
     _check_model(model, result)
     ds, encoding = _dataset(result, model)
-    directory = path.parent if str(path.parent) else Path(".")
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
     os.close(fd)
     try:
