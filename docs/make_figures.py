@@ -1,10 +1,17 @@
 """Regenerates the figures in docs/ from the scenarios (run: python docs/make_figures.py;
-``python docs/make_figures.py magnets`` makes only the magnet figures)."""
+``python docs/make_figures.py magnets`` makes only the magnet figures).
+
+Each figure is made by the same call as the README's tour shows, with the same parameters,
+so that the figure and the text agree: ``liftoff.png`` is
+``conveyor_liftoff(mass=280.0).plot(...)``, ``curve_passage.png`` the 30 m curve at 3 m/s on
+smooth rails, rigid and with 25 kN/m guide springs.
+"""
 
 import sys
 from pathlib import Path
 
 import maglev
+import numpy as np
 
 DOCS = Path(__file__).resolve().parent
 
@@ -28,7 +35,7 @@ if __name__ == "__main__":
     if sys.argv[1:] == ["magnets"]:
         magnet_figures()
         sys.exit(0)
-    maglev.scenarios.conveyor_liftoff().plot(DOCS / "liftoff.png")
+    maglev.scenarios.conveyor_liftoff(mass=280.0).plot(DOCS / "liftoff.png")
     sweep = maglev.scenarios.secondary_stiffness_sweep(dt=1e-4)
     sweep.plot_locus(DOCS / "eigenvalue_locus.png")
     study = maglev.scenarios.running_stiffness_study()
@@ -43,5 +50,14 @@ if __name__ == "__main__":
         for label, k in (("rigid", None), ("secondary 25 kN/m", 25e3))
     }
     maglev.plot.plot_curve_passage(curve, runs, DOCS / "curve_passage.png")
+    for label, r in runs.items():
+        deviation = (r.gap - r.meta["design"]["gap_nominal"]) * 1e3
+        status = getattr(r, "status", None)
+        print(
+            f"curve, {label}: gap − nominal {np.nanmin(deviation):+.2f} … "
+            f"{np.nanmax(deviation):+.2f} mm, "
+            f"ended at {r.t[-1]:.3f} s of {r.meta['t_end']:.3f} s"
+            + ("" if status is None else f" ({status.kind})")
+        )
     magnet_figures()
     print(f"wrote the figures in {DOCS}")
