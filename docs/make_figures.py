@@ -36,7 +36,7 @@ if __name__ == "__main__":
         magnet_figures()
         sys.exit(0)
     maglev.scenarios.conveyor_liftoff(mass=280.0).plot(DOCS / "liftoff.png")
-    sweep = maglev.scenarios.secondary_stiffness_sweep(dt=1e-4)
+    sweep = maglev.scenarios.secondary_stiffness_sweep()  # as the tour (the locus is dt-free)
     sweep.plot_locus(DOCS / "eigenvalue_locus.png")
     study = maglev.scenarios.running_stiffness_study()
     study.plot(DOCS / "running_fig15.png")
