@@ -60,7 +60,7 @@ def test_cli_help_as_a_module_exits_0():
         timeout=120,
     )
     assert run.returncode == 0, run.stderr
-    for command in ("liftoff", "sweep", "table"):
+    for command in ("liftoff", "sweep", "running", "running-study", "curve", "table"):
         assert command in run.stdout
 
 
