@@ -402,10 +402,18 @@ def test_part_constructors_refuse_bad_values_by_name(data):
         st.integers(1, 10**6).map(np.int64),
     ),
 )
-def test_part_constructors_accept_numpy_scalars_and_extreme_magnitudes(data, value):
-    cls, base, field, _, _ = data.draw(st.sampled_from(PART_FIELDS))
-    part = cls(**{**base, field: value})
-    assert getattr(part, field) == value
+def test_part_constructors_accept_numpy_scalars_or_refuse_them_by_range(data, value):
+    """Any magnitude: accepted as given within the field's physical range, else refused by
+    name with that range (``<= …`` or ``within ±…``)."""
+    cls, base, field, shown, _ = data.draw(st.sampled_from(PART_FIELDS))
+    try:
+        part = cls(**{**base, field: value})
+    except InvalidParameterError as exc:
+        assert f"{shown or field} = " in str(exc), str(exc)
+        assert "<=" in str(exc) or "within ±" in str(exc), str(exc)
+        assert value > 1.0  # only a value above the range is refused
+    else:
+        assert getattr(part, field) == value
 
 
 @pytest.mark.parametrize("delay", [1, 0, 1.0, "yes", None, np.int64(1)], ids=repr)
@@ -415,7 +423,7 @@ def test_sampling_delay_must_be_a_bool(delay):
     assert Sampling(1e-3, delay=np.bool_(True)).spec()["delay"] is True
 
 
-@pytest.mark.parametrize("seed", [1.0, "1", None, True, np.float64(2.0)], ids=repr)
+@pytest.mark.parametrize("seed", [1.0, "1", True, np.float64(2.0)], ids=repr)
 def test_sampling_seed_must_be_an_integer(seed):
     with pytest.raises(TypeError, match="seed"):
         Sampling(1e-3, seed=seed)
@@ -522,12 +530,16 @@ def test_coil_and_controller_that_do_not_fit_are_model_errors():
 @FUZZ
 @given(
     gain=st.sampled_from(["k_p", "k_d", "i_bias", "on_time"]),
-    value=st.sampled_from([1e308, -1e308, 1e300]),
+    sign=st.sampled_from([1.0, -1.0]),
 )
-def test_huge_finite_pd_settings_end_in_an_event_not_garbage(gain, value):
-    """Huge gains or a bias of 1e308 A saturate the command; the corner runs onto its rail
-    (or off it) and the run says so with a terminal event, or stays finite."""
-    model = corner(EmPmLaw(), CurrentDriver(), pd(**{gain: value}))
+def test_huge_finite_pd_settings_end_in_an_event_not_garbage(gain, sign):
+    """The largest accepted gains or bias (1e12, 1e5 A) saturate the command; the corner
+    runs onto its rail (or off it) and the run says so with a terminal event, or stays
+    finite. Beyond the physical range (1e300) they are refused by name."""
+    largest = {"k_p": 1e12, "k_d": 1e12, "i_bias": 1e5, "on_time": 1e9}[gain]
+    with raises(InvalidParameterError, f"{gain} = "):
+        pd(**{gain: sign * 1e300})
+    model = corner(EmPmLaw(), CurrentDriver(), pd(**{gain: sign * largest}))
     r = maglev.simulate(model, t_end=0.2)
     assert np.all(np.isfinite(r.gap)) or kinds(r) & {"collision", "unstable"}
     if not kinds(r) & {"collision", "unstable"}:
@@ -535,11 +547,11 @@ def test_huge_finite_pd_settings_end_in_an_event_not_garbage(gain, value):
 
 
 @pytest.mark.parametrize("current", [1e308, -1e308])
-def test_a_huge_initial_current_is_reported_unstable(current):
-    r = maglev.simulate(
-        corner(EmPmLaw(), CurrentDriver(), pd(), initial_current=current), t_end=0.1
-    )
-    assert "unstable" in kinds(r)
+def test_a_huge_initial_current_is_refused_by_name(current):
+    # Outside the physical range (|i| <= 1e5 A): refused before the run (it used to run and
+    # end "unstable").
+    with raises(InvalidParameterError, "magnets[m].initial_current", "within ±100000 A"):
+        corner(EmPmLaw(), CurrentDriver(), pd(), initial_current=current)
 
 
 # --------------------------------------------------------------------------------------------
@@ -700,8 +712,8 @@ def test_scenario_sample_delay_must_be_a_bool(delay):
         ({"sample_period": 5e-3, "sample_delay": True}, {"rail_contact"}),
         ({"sample_period": 1e-3, "sensor_noise": 1e-2}, {"rail_contact"}),
         ({"mass": 1e-3}, {"unstable"}),
-        ({"coil": "voltage", "supply_voltage": 1e308}, {"liftoff", "touchdown"}),
-        ({"current_limit": 1e308}, {"liftoff", "touchdown"}),
+        ({"coil": "voltage", "supply_voltage": 1e6}, {"liftoff", "touchdown"}),
+        ({"current_limit": 1e5}, {"liftoff", "touchdown"}),
     ],
     ids=repr,
 )

@@ -11,14 +11,23 @@ axis (+ left), restoring.
 from __future__ import annotations
 
 import json
+import numbers
 from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 
 from maglev._maglev import ForceLawCore, InvalidParameterError
-from maglev._validate import finite, non_negative, positive
+from maglev._validate import finite, flag, non_negative, positive, refuse, seed
 from maglev.control import Reference
+
+# Physical ranges of the parts' fields (stated in each class's docstring).
+_MAX_CURRENT = 1.0e5  # A
+_MAX_GAP = 1.0  # m
+_MAX_FORCE = 1.0e9  # N
+_MAX_STIFFNESS = 1.0e12  # N/m
+_MAX_INDUCTANCE = 1.0e3  # H
+_MAX_TIME = 1.0e9  # s
 
 #: Names of the arrays :meth:`LawEvaluation` holds, as the core returns them.
 _LAW_FIELDS = (
@@ -160,15 +169,16 @@ class EmPmLaw(_CoreLaw):
     Attributes
     ----------
     k : float
-        Force constant [N·m²/A²] (> 0); reference conveyor 2.4639e-4.
+        Force constant [N·m²/A²], within (0, 1e3]; default 2.4639e-4 (reference conveyor).
     i_pm : float
-        Permanent-magnet bias current [A]; reference 9.1.
+        Permanent-magnet bias current [A], within ±1e5; default 9.1.
     c_pm : float
-        Permanent-magnet bias gap [m] (≥ 0); reference 2.4e-3.
+        Permanent-magnet bias gap [m], within [0, 1]; default 2.4e-3.
     pole_width : float or None
-        Pole width [m] of the lateral correction; default None (no guidance).
+        Pole width [m] of the lateral correction, within (0, 10]; default None (no
+        guidance).
     leakage_inductance : float
-        Gap-independent leakage inductance [H] (≥ 0); default 0.
+        Gap-independent leakage inductance [H], within [0, 1e3]; default 0.
     """
 
     k: float = 2.4639e-4
@@ -178,12 +188,12 @@ class EmPmLaw(_CoreLaw):
     leakage_inductance: float = 0.0
 
     def __post_init__(self) -> None:
-        positive("k", self.k, "N·m²/A²")
-        finite("i_pm", self.i_pm, "A")
-        non_negative("c_pm", self.c_pm, "m")
+        positive("k", self.k, "N·m²/A²", high=1.0e3)
+        finite("i_pm", self.i_pm, "A", magnitude=_MAX_CURRENT)
+        non_negative("c_pm", self.c_pm, "m", high=_MAX_GAP)
         if self.pole_width is not None:
-            positive("pole_width", self.pole_width, "m")
-        non_negative("leakage_inductance", self.leakage_inductance, "H")
+            positive("pole_width", self.pole_width, "m", high=10.0)
+        non_negative("leakage_inductance", self.leakage_inductance, "H", high=_MAX_INDUCTANCE)
 
     def equilibrium_current(self, force: float, gap: float) -> float:
         """Current [A] giving ``force`` [N] at ``gap`` [m] (the root with ``i > −i_pm``)."""
@@ -218,19 +228,19 @@ class LinearLaw(_CoreLaw):
     Attributes
     ----------
     f0 : float
-        Force at the operating point [N].
+        Force at the operating point [N], within ±1e9.
     k_c : float
-        Gap stiffness −∂F/∂c [N/m].
+        Gap stiffness −∂F/∂c [N/m], within ±1e12.
     k_i : float
-        Current gain ∂F/∂i [N/A].
+        Current gain ∂F/∂i [N/A], within ±1e9.
     c0 : float
-        Operating gap [m].
+        Operating gap [m], within ±1.
     i0 : float
-        Operating current [A].
+        Operating current [A], within ±1e5.
     inductance : float
-        Inductance L0 [H] (≥ 0; a voltage coil needs > 0); default 0.
+        Inductance L0 [H], within [0, 1e3] (a voltage coil needs > 0); default 0.
     lateral_stiffness : float
-        Guidance stiffness k_y [N/m] (≥ 0); default 0.
+        Guidance stiffness k_y [N/m], within [0, 1e12]; default 0.
     """
 
     f0: float
@@ -242,10 +252,16 @@ class LinearLaw(_CoreLaw):
     lateral_stiffness: float = 0.0
 
     def __post_init__(self) -> None:
-        for name, unit in (("f0", "N"), ("k_c", "N/m"), ("k_i", "N/A"), ("c0", "m"), ("i0", "A")):
-            finite(name, getattr(self, name), unit)
-        non_negative("inductance", self.inductance, "H")
-        non_negative("lateral_stiffness", self.lateral_stiffness, "N/m")
+        for name, unit, high in (
+            ("f0", "N", _MAX_FORCE),
+            ("k_c", "N/m", _MAX_STIFFNESS),
+            ("k_i", "N/A", _MAX_FORCE),
+            ("c0", "m", _MAX_GAP),
+            ("i0", "A", _MAX_CURRENT),
+        ):
+            finite(name, getattr(self, name), unit, magnitude=high)
+        non_negative("inductance", self.inductance, "H", high=_MAX_INDUCTANCE)
+        non_negative("lateral_stiffness", self.lateral_stiffness, "N/m", high=_MAX_STIFFNESS)
 
     def spec(self) -> dict:
         return {
@@ -264,17 +280,17 @@ class CurrentDriver:
     Attributes
     ----------
     cutoff : float
-        Cut-off angular frequency ω_c [rad/s] (> 0); default 500.
+        Cut-off angular frequency ω_c [rad/s], within (0, 1e7]; default 500.
     current_limit : float
-        Command saturation ±i_max [A] (> 0); default 10.
+        Command saturation ±i_max [A], within (0, 1e5]; default 10.
     """
 
     cutoff: float = 500.0
     current_limit: float = 10.0
 
     def __post_init__(self) -> None:
-        positive("driver_cutoff", self.cutoff, "rad/s")
-        positive("current_limit", self.current_limit, "A")
+        positive("driver_cutoff", self.cutoff, "rad/s", high=1.0e7)
+        positive("current_limit", self.current_limit, "A", high=_MAX_CURRENT)
 
     def spec(self) -> dict:
         return {
@@ -296,13 +312,14 @@ class VoltageCoil:
     Attributes
     ----------
     resistance : float
-        Coil resistance R [Ω] (> 0).
+        Coil resistance R [Ω], within (0, 1e6].
     supply_voltage : float
-        Chopper supply (DC bus) voltage [V] (> 0).
+        Chopper supply (DC bus) voltage [V], within (0, 1e6].
     current_limit : float or None
-        Current limit [A] (> 0); default None (none).
+        Current limit [A], within (0, 1e5]; default None (none).
     current_loop_gain : float or None
-        Inner current-loop gain [V/A] (> 0) when the controller commands a current (a PD):
+        Inner current-loop gain [V/A], within (0, 1e9], when the controller commands a
+        current (a PD):
         ``u = R i_ref + g (i_ref − i)``; default None (a state-feedback controller
         commands the voltage itself).
     """
@@ -313,12 +330,12 @@ class VoltageCoil:
     current_loop_gain: float | None = None
 
     def __post_init__(self) -> None:
-        positive("resistance", self.resistance, "Ω")
-        positive("supply_voltage", self.supply_voltage, "V")
+        positive("resistance", self.resistance, "Ω", high=1.0e6)
+        positive("supply_voltage", self.supply_voltage, "V", high=1.0e6)
         if self.current_limit is not None:
-            positive("current_limit", self.current_limit, "A")
+            positive("current_limit", self.current_limit, "A", high=_MAX_CURRENT)
         if self.current_loop_gain is not None:
-            positive("current_loop_gain", self.current_loop_gain, "V/A")
+            positive("current_loop_gain", self.current_loop_gain, "V/A", high=1.0e9)
 
     def spec(self) -> dict:
         def optional(v):
@@ -351,33 +368,36 @@ class Sampling:
     Attributes
     ----------
     period : float
-        Sample period T [s] (> 0); real levitation controllers run at 1–10 kHz.
+        Sample period T [s] (> 0; a run refuses one longer than itself); real levitation
+        controllers run at 1–10 kHz.
     delay : bool
-        One-sample computational delay; default False.
+        One-sample computational delay (a bool); default False.
     noise_std : float
-        Gap sensor noise standard deviation [m] (≥ 0); default 0.
+        Gap sensor noise standard deviation [m], within [0, 1]; default 0.
     quantum : float
-        Gap quantisation step [m] (≥ 0, 0: none); default 0.
-    seed : int
-        Noise seed (0 ≤ seed < 2⁶⁴); each magnet draws its own stream; default 0.
+        Gap quantisation step [m], within [0, 1] (0: none); default 0.
+    seed : int or None
+        Noise seed (0 ≤ seed < 2⁶⁴); each magnet draws its own stream; default 0. None
+        draws a fresh seed, stored in this field (so the model's spec records it).
     """
 
     period: float
     delay: bool = False
     noise_std: float = 0.0
     quantum: float = 0.0
-    seed: int = 0
+    seed: int | None = 0
 
     def __post_init__(self) -> None:
-        positive("sample_period", self.period, "s")
-        non_negative("noise_std", self.noise_std, "m")
-        non_negative("quantum", self.quantum, "m")
-        if not isinstance(self.delay, bool | np.bool_):
-            raise TypeError(f"delay = {self.delay!r}: must be a bool")
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int | np.integer):
-            raise TypeError(f"seed = {self.seed!r}: must be an integer")
-        if not 0 <= int(self.seed) < 2**64:
-            raise InvalidParameterError(f"seed = {self.seed}: must be in [0, 2**64)")
+        positive("sample_period", self.period, "s")  # the run checks it against t_end
+        non_negative("noise_std", self.noise_std, "m", high=_MAX_GAP)
+        non_negative("quantum", self.quantum, "m", high=_MAX_GAP)
+        flag("delay", self.delay)
+        if self.seed is not None:
+            if isinstance(self.seed, bool) or not isinstance(self.seed, numbers.Integral):
+                raise refuse("seed", self.seed, "an integer or None", wrong_type=True)
+            if not 0 <= int(self.seed) < 2**64:
+                raise InvalidParameterError(f"seed = {self.seed}: must be in [0, 2**64)")
+        object.__setattr__(self, "seed", seed("seed", self.seed))
 
     def spec(self) -> dict:
         return {
@@ -389,13 +409,26 @@ class Sampling:
         }
 
 
+def _reference(value) -> Reference:
+    """A controller's reference: a :class:`Reference`, or a real number [m] for a constant
+    gap (within (0, 1] m)."""
+    if isinstance(value, Reference):
+        return value
+    if isinstance(value, numbers.Real) and not isinstance(value, bool):
+        gap = positive("reference", value, "m", high=_MAX_GAP)
+        return Reference((0.0,), (gap,))
+    raise TypeError(
+        f"reference = {value!r}: must be a maglev.control.Reference or a constant gap [m]"
+    )
+
+
 def _check_timing(controller) -> None:
-    """The fields every controller shares: reference, switch times, sampling."""
-    if not isinstance(controller.reference, Reference):
-        raise TypeError(f"reference = {controller.reference!r}: must be a maglev.control.Reference")
-    finite("on_time", controller.on_time, "s")
-    if controller.off_time is not None:
-        finite("off_time", controller.off_time, "s")
+    """The fields every controller shares: reference (a float becomes a constant
+    reference), switch times (within ±1e9 s), sampling."""
+    object.__setattr__(controller, "reference", _reference(controller.reference))
+    finite("on_time", controller.on_time, "s", magnitude=_MAX_TIME)
+    if controller.off_time is not None:  # the core checks off_time > on_time, by path
+        finite("off_time", controller.off_time, "s", magnitude=_MAX_TIME)
     if controller.sampling is not None and not isinstance(controller.sampling, Sampling):
         raise TypeError(f"sampling = {controller.sampling!r}: must be a maglev.Sampling or None")
 
@@ -423,17 +456,17 @@ class PdController:
     Attributes
     ----------
     k_p : float
-        Proportional gain [A/m].
+        Proportional gain [A/m], within ±1e12.
     k_d : float
-        Derivative gain [A·s/m].
+        Derivative gain [A·s/m], within ±1e12.
     i_bias : float
-        Feed-forward (equilibrium) current [A].
-    reference : Reference
-        Gap reference c_ref(t) [m].
+        Feed-forward (equilibrium) current [A], within ±1e5.
+    reference : Reference or float
+        Gap reference c_ref(t) [m]; a number is a constant gap [m], within (0, 1].
     on_time : float
-        Switch-on time [s]; default 0.
+        Switch-on time [s], within ±1e9; default 0.
     off_time : float or None
-        Switch-off time [s]; default None (never).
+        Switch-off time [s], > ``on_time``; default None (never).
     sampling : Sampling or None
         Digital timing; default None (continuous).
     """
@@ -447,8 +480,12 @@ class PdController:
     sampling: Sampling | None = None
 
     def __post_init__(self) -> None:
-        for name, unit in (("k_p", "A/m"), ("k_d", "A·s/m"), ("i_bias", "A")):
-            finite(name, getattr(self, name), unit)
+        for name, unit, high in (
+            ("k_p", "A/m", _MAX_STIFFNESS),
+            ("k_d", "A·s/m", _MAX_STIFFNESS),
+            ("i_bias", "A", _MAX_CURRENT),
+        ):
+            finite(name, getattr(self, name), unit, magnitude=high)
         _check_timing(self)
 
     def spec(self) -> dict:
@@ -471,21 +508,21 @@ class StateFeedbackController:
     Attributes
     ----------
     k_gap : float
-        Gain on the gap error [V/m].
+        Gain on the gap error [V/m], within ±1e12.
     k_gap_rate : float
-        Gain on the gap rate [V·s/m].
+        Gain on the gap rate [V·s/m], within ±1e12.
     k_current : float
-        Gain on the current error [V/A].
+        Gain on the current error [V/A], within ±1e12.
     u_bias : float
-        Bias voltage [V] (``R i_bias`` at equilibrium).
+        Bias voltage [V] (``R i_bias`` at equilibrium), within ±1e6.
     i_bias : float
-        Bias (equilibrium) current [A].
-    reference : Reference
-        Gap reference c_ref(t) [m].
+        Bias (equilibrium) current [A], within ±1e5.
+    reference : Reference or float
+        Gap reference c_ref(t) [m]; a number is a constant gap [m], within (0, 1].
     on_time : float
-        Switch-on time [s]; default 0.
+        Switch-on time [s], within ±1e9; default 0.
     off_time : float or None
-        Switch-off time [s]; default None (never).
+        Switch-off time [s], > ``on_time``; default None (never).
     sampling : Sampling or None
         Digital timing; default None (continuous).
     """
@@ -501,14 +538,14 @@ class StateFeedbackController:
     sampling: Sampling | None = None
 
     def __post_init__(self) -> None:
-        for name, unit in (
-            ("k_gap", "V/m"),
-            ("k_gap_rate", "V·s/m"),
-            ("k_current", "V/A"),
-            ("u_bias", "V"),
-            ("i_bias", "A"),
+        for name, unit, high in (
+            ("k_gap", "V/m", _MAX_STIFFNESS),
+            ("k_gap_rate", "V·s/m", _MAX_STIFFNESS),
+            ("k_current", "V/A", _MAX_STIFFNESS),
+            ("u_bias", "V", 1.0e6),
+            ("i_bias", "A", _MAX_CURRENT),
         ):
-            finite(name, getattr(self, name), unit)
+            finite(name, getattr(self, name), unit, magnitude=high)
         _check_timing(self)
 
     def spec(self) -> dict:

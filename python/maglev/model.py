@@ -15,9 +15,21 @@ elements (:class:`Spring`, :class:`Bushing`, :class:`AirSpring`, :class:`Torsion
 moment an element computes act on marker ``i``'s body at ``i``'s origin and, equal and
 opposite, on marker ``j``'s body (or the ground) at the same point.
 
-Cheap checks (signs, lengths, finiteness) are made here so the message names the element,
-e.g. ``elements[front_spring].stiffness``; the core validates everything again and reports
-unknown or duplicate names (:class:`maglev.ModelError`).
+Every field is checked here, before the spec reaches the core, so the message names the
+element and the field, e.g. ``elements[front_spring].stiffness = -1.0: must be finite and
+within [0, 1e+12] [N/m]``: numbers must be real numbers (Python or NumPy scalars; strings are
+not converted), finite, of the right length and inside a physical range; names must be
+non-empty strings. The core validates everything again and reports unknown or duplicate names
+(:class:`maglev.ModelError`).
+
+Physical ranges (module constants): mass (0, :data:`MAX_MASS` = 1e7] kg; inertia components
+within ±:data:`MAX_INERTIA` = 1e9 kg·m²; positions and lengths within ±:data:`MAX_COORDINATE`
+= 1e6 m; velocities within ±:data:`MAX_SPEED` = 1e3 m/s; angular velocities within
+±:data:`MAX_RATE` = 1e4 rad/s; stiffnesses within [0, :data:`MAX_STIFFNESS` = 1e12] N/m
+(N·m/rad); dampings within [0, :data:`MAX_DAMPING` = 1e10] N·s/m (N·m·s/rad); forces and
+moments within ±:data:`MAX_FORCE` = 1e9 N (N·m); gaps of stops within ±:data:`MAX_GAP` = 1 m;
+segments per magnet within [1, :data:`MAX_SEGMENTS` = 1000]; currents within
+±:data:`MAX_CURRENT` = 1e5 A; gravity components within ±:data:`MAX_GRAVITY` = 1e3 m/s².
 
 Curved guideway: set :attr:`ModelBuilder.guideway` to a
 :class:`maglev.guideway.Alignment` and add a :class:`TrackFrame` — a stateless reference
@@ -39,7 +51,19 @@ from typing import Any
 import numpy as np
 
 from maglev._maglev import InvalidParameterError, Model, ModelError
-from maglev._validate import finite, non_negative, positive
+from maglev._validate import (
+    count,
+    finite,
+    finite_array,
+    ignored,
+    label,
+    non_negative,
+    optional_label,
+    plain,
+    positive,
+    refuse,
+    show,
+)
 from maglev.guideway.alignment import Alignment, _as_alignment
 from maglev.magnet import (
     Controller,
@@ -62,6 +86,37 @@ IDENTITY: Quaternion = (1.0, 0.0, 0.0, 0.0)
 ZERO: Vector = (0.0, 0.0, 0.0)
 ZERO6: Vector6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
+MAX_MASS = 1.0e7
+"""Largest body mass [kg] (a whole train is about 5e5 kg)."""
+MAX_INERTIA = 1.0e9
+"""Largest magnitude of an inertia component [kg·m²]."""
+MAX_COORDINATE = 1.0e6
+"""Largest magnitude of a position, offset or length [m] (1000 km)."""
+MAX_SPEED = 1.0e3
+"""Largest magnitude of an initial or prescribed speed [m/s] (3600 km/h)."""
+MAX_ACCELERATION = 1.0e3
+"""Largest magnitude of a prescribed acceleration [m/s²]."""
+MAX_RATE = 1.0e4
+"""Largest magnitude of an initial angular velocity component [rad/s]."""
+MAX_ANGLE = 1.0e6
+"""Largest magnitude of a joint angle [rad]."""
+MAX_STIFFNESS = 1.0e12
+"""Largest stiffness [N/m, N·m/rad]."""
+MAX_DAMPING = 1.0e10
+"""Largest damping coefficient [N·s/m, N·m·s/rad]."""
+MAX_FORCE = 1.0e9
+"""Largest magnitude of a force [N] or moment [N·m] (a preload, an external force)."""
+MAX_GAP = 1.0
+"""Largest magnitude of a stop's gap [m]."""
+MAX_SEGMENTS = 1000
+"""Most pole-face segments per magnet (the cost of a step grows with them)."""
+MAX_CURRENT = 1.0e5
+"""Largest magnitude of a coil current [A]."""
+MAX_POLE_LENGTH = 10.0
+"""Longest pole face [m]."""
+MAX_GRAVITY = 1.0e3
+"""Largest magnitude of a gravity component [m/s²]."""
+
 
 def box_inertia(mass: float, size: Sequence[float]) -> np.ndarray:
     """Inertia tensor [kg·m²] of a uniform box of ``mass`` [kg] with edge lengths ``size``
@@ -71,33 +126,36 @@ def box_inertia(mass: float, size: Sequence[float]) -> np.ndarray:
 
 
 # ---- argument checks ----------------------------------------------------------------------
-def _vector(name: str, value, n: int, unit: str) -> tuple[float, ...]:
-    """``value`` as a tuple of ``n`` finite floats, else InvalidParameterError naming it."""
+def _vector(
+    name: str, value, n: int, unit: str, magnitude: float | None = MAX_COORDINATE
+) -> tuple[float, ...]:
+    """``value`` as a tuple of ``n`` finite floats (each within ±``magnitude``), else
+    InvalidParameterError naming it (and the component)."""
+    if isinstance(value, str | bytes | dict):
+        raise refuse(name, value, f"{n} real numbers", unit)
     try:
         items = list(value)
     except TypeError:
-        raise InvalidParameterError(
-            f"{name} = {value!r}: must be {n} real numbers [{unit}]"
-        ) from None
+        raise refuse(name, value, f"{n} real numbers", unit) from None
     if len(items) != n:
         raise InvalidParameterError(
-            f"{name} = {value!r}: must be {n} real numbers [{unit}], got {len(items)}"
+            f"{name} = {show(value)}: must be {n} real numbers [{unit}] (got {len(items)})"
         )
-    return tuple(finite(f"{name}[{k}]", x, unit) for k, x in enumerate(items))
+    return tuple(finite(f"{name}[{k}]", x, unit, magnitude=magnitude) for k, x in enumerate(items))
 
 
 def _quaternion(name: str, value) -> Quaternion:
     """``value`` as a non-zero quaternion (not normalised; the core normalises)."""
-    q = _vector(name, value, 4, "quaternion [w, x, y, z]")
-    if math.sqrt(sum(c * c for c in q)) < 1e-12:
+    q = _vector(name, value, 4, "quaternion [w, x, y, z]", None)
+    if math.hypot(*q) < 1e-12:
         raise InvalidParameterError(f"{name} = {value!r}: must be a non-zero quaternion")
     return q  # type: ignore[return-value]
 
 
 def _axis(name: str, value) -> Vector:
     """``value`` as a non-zero 3-vector (the core normalises it)."""
-    a = _vector(name, value, 3, "direction")
-    if math.sqrt(sum(c * c for c in a)) < 1e-12:
+    a = _vector(name, value, 3, "direction", None)
+    if math.hypot(*a) < 1e-12:
         raise InvalidParameterError(f"{name} = {value!r}: must be a non-zero direction")
     return a  # type: ignore[return-value]
 
@@ -144,14 +202,15 @@ class FreeJoint:
     frame_orientation: Quaternion = IDENTITY
 
     def __post_init__(self) -> None:
+        optional_label("FreeJoint.parent", self.parent)
         _set(self, "position", _vector("FreeJoint.position", self.position, 3, "m"))
         _set(self, "orientation", _quaternion("FreeJoint.orientation", self.orientation))
         _set(
             self,
             "angular_velocity",
-            _vector("FreeJoint.angular_velocity", self.angular_velocity, 3, "rad/s"),
+            _vector("FreeJoint.angular_velocity", self.angular_velocity, 3, "rad/s", MAX_RATE),
         )
-        _set(self, "velocity", _vector("FreeJoint.velocity", self.velocity, 3, "m/s"))
+        _set(self, "velocity", _vector("FreeJoint.velocity", self.velocity, 3, "m/s", MAX_SPEED))
         _set(
             self, "frame_position", _vector("FreeJoint.frame_position", self.frame_position, 3, "m")
         )
@@ -193,6 +252,7 @@ class FixedJoint:
     orientation: Quaternion = IDENTITY
 
     def __post_init__(self) -> None:
+        optional_label("FixedJoint.parent", self.parent)
         _set(self, "position", _vector("FixedJoint.position", self.position, 3, "m"))
         _set(self, "orientation", _quaternion("FixedJoint.orientation", self.orientation))
 
@@ -238,18 +298,26 @@ class PrismaticJoint:
     initial_velocity: float = 0.0
 
     def __post_init__(self) -> None:
+        optional_label("PrismaticJoint.parent", self.parent)
         _set(self, "axis", _axis("PrismaticJoint.axis", self.axis))
         _set(self, "position", _vector("PrismaticJoint.position", self.position, 3, "m"))
         _set(self, "orientation", _quaternion("PrismaticJoint.orientation", self.orientation))
         _set(
             self,
             "initial_position",
-            finite("PrismaticJoint.initial_position", self.initial_position, "m"),
+            finite(
+                "PrismaticJoint.initial_position",
+                self.initial_position,
+                "m",
+                magnitude=MAX_COORDINATE,
+            ),
         )
         _set(
             self,
             "initial_velocity",
-            finite("PrismaticJoint.initial_velocity", self.initial_velocity, "m/s"),
+            finite(
+                "PrismaticJoint.initial_velocity", self.initial_velocity, "m/s", magnitude=MAX_SPEED
+            ),
         )
 
     def spec(self) -> dict:
@@ -294,13 +362,20 @@ class RevoluteJoint:
     initial_rate: float = 0.0
 
     def __post_init__(self) -> None:
+        optional_label("RevoluteJoint.parent", self.parent)
         _set(self, "axis", _axis("RevoluteJoint.axis", self.axis))
         _set(self, "position", _vector("RevoluteJoint.position", self.position, 3, "m"))
         _set(self, "orientation", _quaternion("RevoluteJoint.orientation", self.orientation))
         _set(
-            self, "initial_angle", finite("RevoluteJoint.initial_angle", self.initial_angle, "rad")
+            self,
+            "initial_angle",
+            finite("RevoluteJoint.initial_angle", self.initial_angle, "rad", magnitude=MAX_ANGLE),
         )
-        _set(self, "initial_rate", finite("RevoluteJoint.initial_rate", self.initial_rate, "rad/s"))
+        _set(
+            self,
+            "initial_rate",
+            finite("RevoluteJoint.initial_rate", self.initial_rate, "rad/s", magnitude=MAX_RATE),
+        )
 
     def spec(self) -> dict:
         """The joint as the core's ``JointSpec`` dict."""
@@ -327,11 +402,13 @@ class Body:
     name : str
         Unique name.
     mass : float
-        Mass [kg] (> 0).
+        Mass [kg], within (0, :data:`MAX_MASS` = 1e7].
     inertia : 3×3 array or 3 floats
-        Inertia about the centre of mass in body axes [kg·m²], or its diagonal.
+        Inertia about the centre of mass in body axes [kg·m²], or its diagonal; components
+        within ±:data:`MAX_INERTIA` = 1e9 (the core checks that it is symmetric, positive
+        definite and physical).
     com : 3 floats
-        Centre of mass in body coordinates [m]; default the body origin.
+        Centre of mass in body coordinates [m], within ±1e6; default the body origin.
     joint : FreeJoint, FixedJoint, PrismaticJoint or RevoluteJoint
         Joint to the parent (or the ground); default a free joint to the ground.
     """
@@ -342,28 +419,40 @@ class Body:
     com: Vector = ZERO
     joint: Joint = field(default_factory=FreeJoint)
 
-    def spec(self) -> dict:
-        """The body as the core's ``BodySpec`` dict."""
-        inertia = np.asarray(self.inertia, dtype=float)
-        if inertia.shape == (3,):
-            inertia = np.diag(inertia)
-        if inertia.shape != (3, 3):
-            raise ModelError(
-                f"bodies[{self.name}].inertia: must be a 3×3 tensor or its 3-element diagonal "
-                f"[kg·m²], got shape {inertia.shape}"
-            )
+    def __post_init__(self) -> None:
+        path = f"bodies[{label('Body.name', self.name)}]"
+        _set(self, "mass", positive(f"{path}.mass", self.mass, "kg", high=MAX_MASS))
+        _inertia(f"{path}.inertia", self.inertia)
+        _set(self, "com", _vector(f"{path}.com", self.com, 3, "m"))
         if not isinstance(self.joint, FreeJoint | FixedJoint | PrismaticJoint | RevoluteJoint):
             raise ModelError(
-                f"bodies[{self.name}].joint: must be a FreeJoint, FixedJoint, PrismaticJoint or "
+                f"{path}.joint: must be a FreeJoint, FixedJoint, PrismaticJoint or "
                 f"RevoluteJoint, got {type(self.joint).__name__}"
             )
+
+    def spec(self) -> dict:
+        """The body as the core's ``BodySpec`` dict."""
         return {
             "name": self.name,
             "mass": float(self.mass),
-            "com": [float(c) for c in self.com],
-            "inertia": inertia.tolist(),
+            "com": _floats(self.com),
+            "inertia": _inertia(f"bodies[{self.name}].inertia", self.inertia).tolist(),
             "joint": self.joint.spec(),
         }
+
+
+def _inertia(name: str, value) -> np.ndarray:
+    """``value`` (3×3 or its diagonal) as a finite 3×3 float array with components within
+    ±MAX_INERTIA [kg·m²], else InvalidParameterError naming it."""
+    inertia = finite_array(name, value, "kg·m²", low=-MAX_INERTIA, high=MAX_INERTIA)
+    if inertia.shape == (3,):
+        inertia = np.diag(inertia)
+    if inertia.shape != (3, 3):
+        raise InvalidParameterError(
+            f"{name}: must be a 3×3 tensor or its 3-element diagonal [kg·m²], got shape "
+            f"{inertia.shape}"
+        )
+    return inertia
 
 
 @dataclass(frozen=True)
@@ -391,11 +480,11 @@ class TrackFrame:
     name : str
         Unique name (among bodies); default ``"track"``.
     start : float
-        Track coordinate at t = 0, ``s0`` [m], finite; default 0.
+        Track coordinate at t = 0, ``s0`` [m], within ±1e6; default 0.
     speed : float
-        Speed along the track at t = 0, ``ṡ(0)`` [m/s], finite; default 0.
+        Speed along the track at t = 0, ``ṡ(0)`` [m/s], within ±1e3; default 0.
     acceleration : float
-        Constant acceleration along the track ``s̈`` [m/s²], finite; default 0.
+        Constant acceleration along the track ``s̈`` [m/s²], within ±1e3; default 0.
     """
 
     name: str = "track"
@@ -409,9 +498,13 @@ class TrackFrame:
                 f"TrackFrame.name = {self.name!r}: must be a non-empty string"
             )
         path = f"bodies[{self.name}]"
-        _set(self, "start", finite(f"{path}.start", self.start, "m"))
-        _set(self, "speed", finite(f"{path}.speed", self.speed, "m/s"))
-        _set(self, "acceleration", finite(f"{path}.acceleration", self.acceleration, "m/s²"))
+        _set(self, "start", finite(f"{path}.start", self.start, "m", magnitude=MAX_COORDINATE))
+        _set(self, "speed", finite(f"{path}.speed", self.speed, "m/s", magnitude=MAX_SPEED))
+        _set(
+            self,
+            "acceleration",
+            finite(f"{path}.acceleration", self.acceleration, "m/s²", magnitude=MAX_ACCELERATION),
+        )
 
     def position(self, t):
         """Track coordinate ``s(t) = start + speed·t + acceleration·t²/2`` [m] at time(s)
@@ -462,7 +555,8 @@ class Marker:
     orientation: Quaternion = IDENTITY
 
     def __post_init__(self) -> None:
-        path = f"markers[{self.name}]"
+        path = f"markers[{label('Marker.name', self.name)}]"
+        optional_label(f"{path}.body", self.body)
         _set(self, "position", _vector(f"{path}.position", self.position, 3, "m"))
         _set(self, "orientation", _quaternion(f"{path}.orientation", self.orientation))
 
@@ -509,11 +603,15 @@ class Spring:
     preload: float = 0.0
 
     def __post_init__(self) -> None:
-        path = f"elements[{self.name}]"
-        _set(self, "stiffness", non_negative(f"{path}.stiffness", self.stiffness, "N/m"))
-        _set(self, "free_length", non_negative(f"{path}.free_length", self.free_length, "m"))
-        _set(self, "damping", non_negative(f"{path}.damping", self.damping, "N·s/m"))
-        _set(self, "preload", finite(f"{path}.preload", self.preload, "N"))
+        path = _element_path(self)
+        _set(self, "stiffness", _stiffness(f"{path}.stiffness", self.stiffness, "N/m"))
+        _set(
+            self,
+            "free_length",
+            non_negative(f"{path}.free_length", self.free_length, "m", high=MAX_COORDINATE),
+        )
+        _set(self, "damping", _damping(f"{path}.damping", self.damping, "N·s/m"))
+        _set(self, "preload", _force(f"{path}.preload", self.preload, "N"))
 
     def spec(self) -> dict:
         """The element as the core's ``ElementSpec`` dict."""
@@ -529,11 +627,38 @@ class Spring:
         }
 
 
+def _element_path(element) -> str:
+    """``elements[<name>]`` after checking the element's name and marker names."""
+    kind = type(element).__name__
+    path = f"elements[{label(f'{kind}.name', element.name)}]"
+    for attr in ("marker_i", "marker_j"):
+        if hasattr(element, attr):
+            label(f"{path}.{attr}", getattr(element, attr))
+    return path
+
+
+def _stiffness(name: str, value, unit: str) -> float:
+    return non_negative(name, value, unit, high=MAX_STIFFNESS)
+
+
+def _damping(name: str, value, unit: str) -> float:
+    return non_negative(name, value, unit, high=MAX_DAMPING)
+
+
+def _force(name: str, value, unit: str) -> float:
+    return finite(name, value, unit, magnitude=MAX_FORCE)
+
+
 def _six(path: str, value, unit: str, sign: bool) -> Vector6:
-    v = _vector(path, value, 6, unit)
-    if sign:
-        for k, x in enumerate(v):
-            non_negative(f"{path}[{k}]", x, unit)
+    """Six components: stiffnesses/dampings (``sign``: translational three then rotational
+    three, each within [0, MAX_STIFFNESS] or [0, MAX_DAMPING]) or offsets/preloads."""
+    if not sign:
+        high = MAX_FORCE if unit.startswith("N") else MAX_COORDINATE
+        return _vector(path, value, 6, unit, high)  # type: ignore[return-value]
+    v = _vector(path, value, 6, unit, None)
+    high = MAX_DAMPING if "s" in unit.split(",")[0] else MAX_STIFFNESS
+    for k, x in enumerate(v):
+        non_negative(f"{path}[{k}]", x, unit, high=high)
     return v  # type: ignore[return-value]
 
 
@@ -571,7 +696,7 @@ class Bushing:
     preload: Vector6 = ZERO6
 
     def __post_init__(self) -> None:
-        path = f"elements[{self.name}]"
+        path = _element_path(self)
         _set(self, "stiffness", _six(f"{path}.stiffness", self.stiffness, "N/m, N·m/rad", True))
         _set(self, "damping", _six(f"{path}.damping", self.damping, "N·s/m, N·m·s/rad", True))
         _set(self, "offset", _six(f"{path}.offset", self.offset, "m, rad", False))
@@ -632,16 +757,21 @@ class AirSpring:
     preload: float = 0.0
 
     def __post_init__(self) -> None:
-        path = f"elements[{self.name}]"
+        path = _element_path(self)
         for attr, unit in (
             ("vertical_stiffness", "N/m"),
             ("vertical_damping", "N·s/m"),
             ("lateral_stiffness", "N/m"),
             ("lateral_damping", "N·s/m"),
         ):
-            _set(self, attr, non_negative(f"{path}.{attr}", getattr(self, attr), unit))
-        _set(self, "free_height", finite(f"{path}.free_height", self.free_height, "m"))
-        _set(self, "preload", finite(f"{path}.preload", self.preload, "N"))
+            check = _damping if attr.endswith("damping") else _stiffness
+            _set(self, attr, check(f"{path}.{attr}", getattr(self, attr), unit))
+        _set(
+            self,
+            "free_height",
+            finite(f"{path}.free_height", self.free_height, "m", magnitude=MAX_COORDINATE),
+        )
+        _set(self, "preload", _force(f"{path}.preload", self.preload, "N"))
 
     def spec(self) -> dict:
         """The element as the core's ``ElementSpec`` dict."""
@@ -690,11 +820,15 @@ class TorsionSpring:
     preload: float = 0.0
 
     def __post_init__(self) -> None:
-        path = f"elements[{self.name}]"
-        _set(self, "stiffness", non_negative(f"{path}.stiffness", self.stiffness, "N·m/rad"))
-        _set(self, "damping", non_negative(f"{path}.damping", self.damping, "N·m·s/rad"))
-        _set(self, "free_angle", finite(f"{path}.free_angle", self.free_angle, "rad"))
-        _set(self, "preload", finite(f"{path}.preload", self.preload, "N·m"))
+        path = _element_path(self)
+        _set(self, "stiffness", _stiffness(f"{path}.stiffness", self.stiffness, "N·m/rad"))
+        _set(self, "damping", _damping(f"{path}.damping", self.damping, "N·m·s/rad"))
+        _set(
+            self,
+            "free_angle",
+            finite(f"{path}.free_angle", self.free_angle, "rad", magnitude=MAX_ANGLE),
+        )
+        _set(self, "preload", _force(f"{path}.preload", self.preload, "N·m"))
 
     def spec(self) -> dict:
         """The element as the core's ``ElementSpec`` dict."""
@@ -742,13 +876,17 @@ class EndStop:
     damping: float = 0.0
 
     def __post_init__(self) -> None:
-        path = f"elements[{self.name}]"
-        _set(self, "stiffness", positive(f"{path}.stiffness", self.stiffness, "N/m"))
-        _set(self, "damping", non_negative(f"{path}.damping", self.damping, "N·s/m"))
+        path = _element_path(self)
+        _set(
+            self,
+            "stiffness",
+            positive(f"{path}.stiffness", self.stiffness, "N/m", high=MAX_STIFFNESS),
+        )
+        _set(self, "damping", _damping(f"{path}.damping", self.damping, "N·s/m"))
         for attr in ("lower", "upper"):
             value = getattr(self, attr)
             if value is not None:
-                _set(self, attr, finite(f"{path}.{attr}", value, "m"))
+                _set(self, attr, finite(f"{path}.{attr}", value, "m", magnitude=MAX_COORDINATE))
         if self.lower is not None and self.upper is not None and self.lower > self.upper:
             raise InvalidParameterError(
                 f"{path}.lower = {self.lower} m: must be <= upper = {self.upper} m"
@@ -791,9 +929,9 @@ class ExternalForce:
     moment: Vector = ZERO
 
     def __post_init__(self) -> None:
-        path = f"elements[{self.name}]"
-        _set(self, "force", _vector(f"{path}.force", self.force, 3, "N"))
-        _set(self, "moment", _vector(f"{path}.moment", self.moment, 3, "N·m"))
+        path = _element_path(self)
+        _set(self, "force", _vector(f"{path}.force", self.force, 3, "N", MAX_FORCE))
+        _set(self, "moment", _vector(f"{path}.moment", self.moment, 3, "N·m", MAX_FORCE))
 
     def spec(self) -> dict:
         """The element as the core's ``ElementSpec`` dict."""
@@ -843,12 +981,21 @@ class Rail:
     vertical_profile: Any = None
     body: str | None = None
 
+    def __post_init__(self) -> None:
+        path = f"rails[{label('Rail.name', self.name)}]"
+        _set(self, "origin", _vector(f"{path}.origin", self.origin, 3, "m"))
+        _set(self, "orientation", _quaternion(f"{path}.orientation", self.orientation))
+        optional_label(f"{path}.body", self.body)
+        if self.vertical_profile is not None:
+            _uniform_profile_spec(f"{path}.vertical_profile", self.vertical_profile)
+
     def spec(self) -> dict:
+        """The rail as the core's ``RailSpec`` dict."""
         out = {
             "name": self.name,
             "body": self.body,
-            "origin": [float(c) for c in self.origin],
-            "orientation": [float(c) for c in self.orientation],
+            "origin": _floats(self.origin),
+            "orientation": _floats(self.orientation),
         }
         if self.vertical_profile is not None:
             out["vertical_profile"] = _uniform_profile_spec(
@@ -874,12 +1021,12 @@ class TrackRail:
         Unique name (among rails).
     lateral : float
         Offset ``d`` of the face from the centre line along the track's y axis [m],
-        positive to the left; default 0.
+        positive to the left, within ±100; default 0.
     height : float
-        Height ``h`` of the face along the track's (canted) z axis [m], positive up;
-        default 0.
+        Height ``h`` of the face along the track's (canted) z axis [m], positive up,
+        within ±100; default 0.
     roll : float
-        Angle ``θ`` of the face normal about the tangent [rad], finite; default 0: normal
+        Angle ``θ`` of the face normal about the tangent [rad], within ±2π; default 0: normal
         +z_t, a rail above the magnet (the conveyor hangs under its rails); ``±π/2`` is a
         lateral guidance face (normal ``∓y_t``).
     vertical_profile : profile or None
@@ -901,10 +1048,13 @@ class TrackRail:
     lateral_profile: Any = None
 
     def __post_init__(self) -> None:
-        path = f"rails[{self.name}]"
-        _set(self, "lateral", finite(f"{path}.lateral", self.lateral, "m"))
-        _set(self, "height", finite(f"{path}.height", self.height, "m"))
-        _set(self, "roll", finite(f"{path}.roll", self.roll, "rad"))
+        path = f"rails[{label('TrackRail.name', self.name)}]"
+        _set(self, "lateral", finite(f"{path}.lateral", self.lateral, "m", magnitude=MAX_GAP * 100))
+        _set(self, "height", finite(f"{path}.height", self.height, "m", magnitude=MAX_GAP * 100))
+        _set(self, "roll", finite(f"{path}.roll", self.roll, "rad", magnitude=2.0 * math.pi))
+        for attr in ("vertical_profile", "lateral_profile"):
+            if getattr(self, attr) is not None:
+                _uniform_profile_spec(f"{path}.{attr}", getattr(self, attr))
 
     def frame(self, alignment: Any, s) -> tuple[np.ndarray, np.ndarray]:
         """The face point ``P(s)`` (n, 3) [m, world] and the rail frame (n, 3, 3) — columns
@@ -960,21 +1110,33 @@ class TrackRail:
         return out
 
 
+MAX_PROFILE_POINTS = 10_000_000
+"""Most samples of a rail profile (its spec is written out as JSON: about 20 bytes each)."""
+MAX_PROFILE_VALUE = 1.0
+"""Largest magnitude of a rail profile's displacement [m]."""
+
+
 def _uniform_profile_spec(name: str, profile: Any) -> dict:
-    """A profile as the core's uniform-grid spec ``{s0, spacing, values}``."""
-    try:
-        s = np.asarray(profile.s, dtype=float)
-        z = np.asarray(profile.z, dtype=float)
-    except AttributeError as exc:
+    """A profile as the core's uniform-grid spec ``{s0, spacing, values}``: ``s`` [m]
+    finite, strictly increasing, within ±1e6; ``z`` [m] finite, within ±1; 4 to 1e7
+    samples."""
+    if not (hasattr(profile, "s") and hasattr(profile, "z")):
         raise InvalidParameterError(
             f"{name}: must have arrays `s` [m] and `z` [m], got {type(profile).__name__}"
-        ) from exc
+        )
+    s = finite_array(f"{name}.s", profile.s, "m", low=-MAX_COORDINATE, high=MAX_COORDINATE)
+    z = finite_array(f"{name}.z", profile.z, "m", low=-MAX_PROFILE_VALUE, high=MAX_PROFILE_VALUE)
     if s.ndim != 1 or s.shape != z.shape or s.size < 4:
         raise InvalidParameterError(
             f"{name}: s and z must be 1-D of equal length >= 4, got {s.shape} and {z.shape}"
         )
-    if not (np.all(np.isfinite(s)) and np.all(np.isfinite(z)) and np.all(np.diff(s) > 0)):
-        raise InvalidParameterError(f"{name}: s must be finite and strictly increasing, z finite")
+    if s.size > MAX_PROFILE_POINTS:
+        raise InvalidParameterError(
+            f"{name}: {s.size} samples: must be at most {MAX_PROFILE_POINTS} (resample it "
+            "coarser, e.g. profile.resampled(spacing))"
+        )
+    if not np.all(np.diff(s) > 0):
+        raise InvalidParameterError(f"{name}: s must be strictly increasing [m]")
     spacing = (s[-1] - s[0]) / (s.size - 1)
     if not np.allclose(np.diff(s), spacing, rtol=1e-9, atol=0.0):
         grid = s[0] + spacing * np.arange(s.size)
@@ -996,9 +1158,10 @@ class Magnet:
     law : EmPmLaw, LinearLaw or ForceTable
         Force law of the whole magnet (lift, guidance and flux linkage).
     length : float
-        Pole-face length [m]; default 0.15.
+        Pole-face length [m], within [0, 10]; default 0.15.
     n_segments : int
-        Segments of the pole face (≥ 1); default 3.
+        Segments of the pole face, within [1, :data:`MAX_SEGMENTS` = 1000] (the cost of a
+        step grows with them); default 3.
     axis : 3 floats
         Direction of the pole length in body coordinates; default (1, 0, 0).
     driver : CurrentDriver or VoltageCoil
@@ -1007,12 +1170,14 @@ class Magnet:
     controller : PdController, StateFeedbackController or None
         Gap controller; default None (command 0).
     initial_current : float
-        Coil current at t = 0 [A]; default 0.
+        Coil current at t = 0 [A], within ±1e5; default 0.
     sensor_body : str or None
         Body carrying the controller's gap sensor; default None (the magnet's own pole-face
         centre). With a secondary suspension the sensor may sit on the car body.
     sensor_position : 3 floats
-        Sensor point in ``sensor_body`` coordinates [m]; used with ``sensor_body``.
+        Sensor point in ``sensor_body`` coordinates [m]; used with ``sensor_body`` only (a
+        position set without it is ignored: warned about, or refused where
+        ``maglev.warnings`` is missing); default (0, 0, 0).
     """
 
     name: str
@@ -1030,7 +1195,9 @@ class Magnet:
     sensor_position: Vector = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
-        path = f"magnets[{self.name}]"
+        path = f"magnets[{label('Magnet.name', self.name)}]"
+        label(f"{path}.body", self.body)
+        label(f"{path}.rail", self.rail)
         if not isinstance(self.law, EmPmLaw | LinearLaw | ForceTable):
             raise TypeError(
                 f"{path}.law = {self.law!r}: must be an EmPmLaw, LinearLaw or ForceTable"
@@ -1046,20 +1213,43 @@ class Magnet:
                 f"{path}.controller = {self.controller!r}: must be a PdController, "
                 "StateFeedbackController or None"
             )
-        _set(self, "length", non_negative(f"{path}.length", self.length, "m"))
-        _set(self, "initial_current", finite(f"{path}.initial_current", self.initial_current, "A"))
+        _set(
+            self,
+            "length",
+            non_negative(f"{path}.length", self.length, "m", high=MAX_POLE_LENGTH),
+        )
+        _set(
+            self,
+            "initial_current",
+            finite(f"{path}.initial_current", self.initial_current, "A", magnitude=MAX_CURRENT),
+        )
         _set(self, "position", _vector(f"{path}.position", self.position, 3, "m"))
         _set(self, "axis", _axis(f"{path}.axis", self.axis))
         if isinstance(self.n_segments, bool) or not isinstance(self.n_segments, int | np.integer):
             raise TypeError(f"{path}.n_segments = {self.n_segments!r}: must be an integer")
+        optional_label(f"{path}.sensor_body", self.sensor_body)
+        _set(
+            self,
+            "sensor_position",
+            _vector(f"{path}.sensor_position", self.sensor_position, 3, "m"),
+        )
+        if self.sensor_body is None and any(c != 0.0 for c in self.sensor_position):
+            ignored(
+                f"{path}.sensor_position",
+                self.sensor_position,
+                "without sensor_body the gap sensor sits at the pole-face centre",
+            )
 
     def spec(self) -> dict:
+        """The magnet as the core's ``MagnetSpec`` dict; the number of segments is checked
+        here (within [1, MAX_SEGMENTS])."""
+        count(f"magnets[{self.name}].n_segments", self.n_segments, 1, MAX_SEGMENTS)
         return {
             "name": self.name,
             "body": self.body,
             "rail": self.rail,
-            "position": [float(c) for c in self.position],
-            "axis": [float(c) for c in self.axis],
+            "position": _floats(self.position),
+            "axis": _floats(self.axis),
             "length": float(self.length),
             "n_segments": int(self.n_segments),
             "law": self.law.spec(),
@@ -1070,7 +1260,7 @@ class Magnet:
             if self.sensor_body is None
             else {
                 "body": self.sensor_body,
-                "position": [float(c) for c in self.sensor_position],
+                "position": _floats(self.sensor_position),
             },
         }
 
@@ -1088,13 +1278,14 @@ class GapStop:
     position : 3 floats
         Stop point in body coordinates [m].
     landing_gap : float or None
-        Gap where the skid touches down [m]; default None.
+        Gap where the skid touches down [m], within ±1; default None.
     stuck_gap : float or None
-        Gap where the magnet touches the rail [m]; default None.
+        Gap where the magnet touches the rail [m], within ±1 and < ``landing_gap``;
+        default None. At least one of the two must be set (a stop with neither never acts).
     stiffness : float
-        Contact stiffness [N/m] (> 0); default 1e7.
+        Contact stiffness [N/m], within (0, 1e12]; default 1e7.
     damping : float
-        Contact damping [N·s/m] (≥ 0); default 5e4.
+        Contact damping [N·s/m], within [0, 1e10]; default 5e4.
     """
 
     name: str
@@ -1106,12 +1297,43 @@ class GapStop:
     stiffness: float = 1.0e7
     damping: float = 5.0e4
 
+    def __post_init__(self) -> None:
+        path = f"stops[{label('GapStop.name', self.name)}]"
+        label(f"{path}.body", self.body)
+        label(f"{path}.rail", self.rail)
+        _set(self, "position", _vector(f"{path}.position", self.position, 3, "m"))
+        for attr in ("landing_gap", "stuck_gap"):
+            value = getattr(self, attr)
+            if value is not None:
+                _set(self, attr, finite(f"{path}.{attr}", value, "m", magnitude=MAX_GAP))
+        if self.landing_gap is None and self.stuck_gap is None:
+            raise InvalidParameterError(
+                f"{path}.landing_gap = None and {path}.stuck_gap = None: set at least one "
+                "(a stop with neither never acts)"
+            )
+        if (
+            self.landing_gap is not None
+            and self.stuck_gap is not None
+            and not self.stuck_gap < self.landing_gap
+        ):
+            raise InvalidParameterError(
+                f"{path}.stuck_gap = {self.stuck_gap}: must be < landing_gap = "
+                f"{self.landing_gap} [m]"
+            )
+        _set(
+            self,
+            "stiffness",
+            positive(f"{path}.stiffness", self.stiffness, "N/m", high=MAX_STIFFNESS),
+        )
+        _set(self, "damping", _damping(f"{path}.damping", self.damping, "N·s/m"))
+
     def spec(self) -> dict:
+        """The stop as the core's ``StopSpec`` dict."""
         return {
             "name": self.name,
             "body": self.body,
             "rail": self.rail,
-            "position": [float(c) for c in self.position],
+            "position": _floats(self.position),
             "landing_gap": self.landing_gap,
             "stuck_gap": self.stuck_gap,
             "stiffness": float(self.stiffness),
@@ -1180,35 +1402,59 @@ class ModelBuilder:
 
     def spec(self) -> dict:
         """The model as the plain dict the core reads (``ModelSpec``); the ``"guideway"``
-        key only when :attr:`guideway` is set."""
-        out = {
-            "gravity": [float(g) for g in self.gravity],
-            "bodies": [b.spec() for b in self.bodies],
-            "rails": [r.spec() for r in self.rails],
-            "magnets": [m.spec() for m in self.magnets],
-            "stops": [s.spec() for s in self.stops],
-            "markers": [m.spec() for m in self.markers],
-            "elements": [e.spec() for e in self.elements],
-        }
+        key only when :attr:`guideway` is set.
+
+        Every element is of its list's kind and every number in the spec is a finite
+        Python number (NumPy scalars are converted), else the error names its path, e.g.
+        ``bodies[car].mass``.
+        """
+        gravity = _vector("gravity", self.gravity, 3, "m/s²", MAX_GRAVITY)
+        lists = {}
+        for kind, items, types in (
+            ("bodies", self.bodies, Body | TrackFrame),
+            ("rails", self.rails, Rail | TrackRail),
+            ("magnets", self.magnets, Magnet),
+            ("stops", self.stops, GapStop),
+            ("markers", self.markers, Marker),
+            ("elements", self.elements, _ELEMENT_TYPES),
+        ):
+            if isinstance(items, str) or not isinstance(items, Sequence):
+                raise TypeError(f"ModelBuilder.{kind}: must be a list, got {type(items).__name__}")
+            for k, e in enumerate(items):
+                if not isinstance(e, types):
+                    raise TypeError(
+                        f"ModelBuilder.{kind}[{k}]: {type(e).__name__} is not a {kind[:-1]} "
+                        "(use ModelBuilder.add)"
+                    )
+            lists[kind] = [e.spec() for e in items]
+        out = {"gravity": list(gravity), **lists}
         guideway = _as_alignment(self.guideway)
         if guideway is not None:
             out["guideway"] = guideway.spec()
+        out = plain(out)
+        _check_numbers(out, "")
         return out
 
     def to_json(self) -> str:
         """The spec as JSON (what :meth:`build` sends to the core)."""
-        return json.dumps(self.spec(), allow_nan=True)
+        return json.dumps(self.spec(), allow_nan=False)
 
     def build(self) -> Model:
-        """Validates the model in the core and returns it compiled.
+        """Validates the model and returns it compiled by the core.
 
         Raises
         ------
         maglev.InvalidParameterError, maglev.ModelError
-            Naming the offending element and the allowed range (e.g. a marker on an unknown
-            body, an element naming an unknown marker, a duplicate name, a
-            :class:`TrackFrame` or :class:`TrackRail` without a :attr:`guideway`).
+            Naming the offending element and the allowed range (e.g. a model without a
+            :class:`Body`, a marker on an unknown body, an element naming an unknown marker,
+            a duplicate name, a :class:`TrackFrame` or :class:`TrackRail` without a
+            :attr:`guideway`).
         """
+        if not any(isinstance(b, Body) for b in self.bodies):
+            raise ModelError(
+                "ModelBuilder.bodies: the model has no Body (add at least one maglev.Body; a "
+                "TrackFrame has no mass and no state)"
+            )
         if self.guideway is None:
             for kind, items in (("bodies", self.bodies), ("rails", self.rails)):
                 for e in items:
@@ -1219,6 +1465,30 @@ class ModelBuilder:
                             "maglev.guideway.Alignment)"
                         )
         return Model.from_json(self.to_json())
+
+
+_ELEMENT_TYPES = (Spring, Bushing, AirSpring, TorsionSpring, EndStop, ExternalForce)
+
+
+def _check_numbers(value, path: str) -> None:
+    """Raises InvalidParameterError naming the first non-finite number of a spec by its path
+    (``bodies[car].mass``: list items with a ``name`` by that name, others by index)."""
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise refuse(path or "spec", value, "finite")
+    elif isinstance(value, dict):
+        for key, item in value.items():
+            _check_numbers(item, f"{path}.{key}" if path else str(key))
+    elif isinstance(value, list):
+        if value and isinstance(value[0], int | float):
+            try:
+                if all(map(math.isfinite, value)):  # a long list of numbers, at C speed
+                    return
+            except TypeError:
+                pass
+        for k, item in enumerate(value):
+            key = item.get("name") if isinstance(item, dict) else None
+            _check_numbers(item, f"{path}[{key if isinstance(key, str) else k}]")
 
 
 __all__ = [

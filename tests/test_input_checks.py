@@ -1,0 +1,259 @@
+"""Every input is valid or refused by name before the run (issue #9 item 2): the builder's
+elements and the magnet parts, the conveyor scenario, the alignment, the irregularity PSDs
+and profiles and the analysis PSD. One test per fuzz finding; each asserts that the user's
+parameter is named in the message (or that the input is accepted and used)."""
+
+from __future__ import annotations
+
+import json
+import re
+
+import maglev
+import numpy as np
+import pytest
+from maglev import (
+    Body,
+    GapStop,
+    InvalidParameterError,
+    Magnet,
+    Marker,
+    ModelBuilder,
+    ModelError,
+    PdController,
+    Rail,
+    Sampling,
+    Spring,
+)
+from maglev.control import Reference
+
+LAW = maglev.EmPmLaw()
+REF = Reference((0.0,), (3e-3,))
+
+
+def named(*fragments, exc=InvalidParameterError):
+    """pytest.raises matching every fragment literally, in order."""
+    return pytest.raises(exc, match=".*".join(re.escape(f) for f in fragments))
+
+
+def ignored(*fragments):
+    """A parameter the configuration ignores: an IgnoredParameterWarning where
+    maglev.warnings has one, else refused (InvalidParameterError), naming it."""
+    pattern = ".*".join(re.escape(f) for f in fragments)
+    try:
+        from maglev.warnings import IgnoredParameterWarning
+    except ImportError:
+        return pytest.raises(InvalidParameterError, match=pattern)
+    return pytest.warns(IgnoredParameterWarning, match=pattern)
+
+
+def car(**kwargs) -> Body:
+    return Body("car", kwargs.pop("mass", 10.0), kwargs.pop("inertia", (1.0, 1.0, 1.0)), **kwargs)
+
+
+def one_magnet(**magnet) -> ModelBuilder:
+    """A body under a rail with one magnet (built by the caller)."""
+    return ModelBuilder().add(
+        car(joint=maglev.FreeJoint(position=(0.0, 0.0, -5e-3))),
+        Rail("rail"),
+        Magnet("m", "car", "rail", (0.0, 0.0, 0.0), LAW, **magnet),
+    )
+
+
+# ---- builder elements: non-finite, wrong length, wrong type, out of range ------------------
+@pytest.mark.parametrize(
+    ("make", "fragments"),
+    [
+        (lambda: car(mass=float("nan")), ("bodies[car].mass = nan", "finite")),
+        (lambda: car(inertia=(1.0, float("nan"), 1.0)), ("bodies[car].inertia", "finite")),
+        (lambda: car(inertia=np.ones((2, 2))), ("bodies[car].inertia", "3×3")),
+        (lambda: car(com=(0.0, 1.0)), ("bodies[car].com", "3 real numbers", "got 2")),
+        (lambda: Rail("r", origin=(0.0, float("inf"), 0.0)), ("rails[r].origin[1] = inf",)),
+        (lambda: Rail("r", orientation=(1.0, 0.0, 0.0)), ("rails[r].orientation", "4 real")),
+        (
+            lambda: GapStop("s", "car", "r", (0, 0, 0), landing_gap=float("nan")),
+            ("stops[s].landing_gap = nan",),
+        ),
+        (
+            lambda: GapStop("s", "car", "r", (0, 0, 0), landing_gap=5e-3, stiffness=-1.0),
+            ("stops[s].stiffness = -1.0", "> 0 N/m"),
+        ),
+        (
+            lambda: Magnet("m", "car", "r", (0, 0, 0), LAW, length=float("nan")),
+            ("magnets[m].length = nan",),
+        ),
+        (
+            lambda: Magnet("m", "car", "r", (0, 0, 0), LAW, sensor_position=(0, 0)),
+            ("magnets[m].sensor_position", "3 real numbers"),
+        ),
+        (
+            lambda: Spring("s", "a", "b", 1e4, float("nan")),
+            ("elements[s].free_length = nan",),
+        ),
+    ],
+)
+def test_a_non_finite_or_wrong_length_field_is_named_by_element_and_field(make, fragments):
+    with named(*fragments):
+        make()
+
+
+def test_a_nan_that_bypassed_the_element_is_named_by_its_path_not_the_json_reader():
+    """Was "cannot read model description: expected value at line 1 column 70"."""
+    marker = Marker("hub", "car", (0.0, 0.0, 0.0))
+    object.__setattr__(marker, "position", (0.0, float("nan"), 0.0))  # bypass the check
+    b = ModelBuilder().add(car(), marker)
+    with named("markers[hub].position[1] = nan", "finite"):
+        b.build()
+    b = ModelBuilder(gravity=(0.0, 0.0, float("nan"))).add(car())
+    with named("gravity[2] = nan"):
+        b.build()
+
+
+def test_strings_are_not_converted_to_numbers():
+    with named("bodies[car].mass = '10'", "must be a real number", exc=TypeError):
+        car(mass="10")
+    with named("bodies[car].inertia", "real numbers"):
+        car(inertia=("1", "1", "1"))
+    with named("elements[s].stiffness = '1e4'", "real number"):
+        Spring("s", "a", "b", "1e4", 0.1)
+    with named("k_p = '6000'", "real number"):
+        PdController("6000", 84.4, 0.0, REF)
+
+
+def test_a_huge_integer_is_refused_by_name_not_an_overflow_error():
+    with named("bodies[car].mass", "must be finite"):
+        car(mass=10**400)
+    with named("i_pm", "must be finite"):
+        maglev.EmPmLaw(i_pm=-(10**400))
+
+
+@pytest.mark.parametrize(
+    ("make", "fragment"),
+    [
+        (lambda: car(mass=1e20), "bodies[car].mass = 1e+20"),
+        (lambda: car(inertia=(1e12, 1e12, 1e12)), "bodies[car].inertia"),
+        (lambda: Spring("s", "a", "b", 1e15, 0.1), "elements[s].stiffness = "),
+        (lambda: car(joint=maglev.FreeJoint(velocity=(1e5, 0, 0))), "FreeJoint.velocity[0]"),
+        (
+            lambda: GapStop("s", "car", "r", (0, 0, 0), landing_gap=5.0),
+            "stops[s].landing_gap = 5.0",
+        ),
+        (lambda: maglev.CurrentDriver(current_limit=1e9), "current_limit = "),
+        (lambda: maglev.EmPmLaw(c_pm=2.0), "c_pm = 2.0"),
+    ],
+)
+def test_values_outside_a_physical_range_are_refused_with_the_range(make, fragment):
+    with pytest.raises(InvalidParameterError) as info:
+        make()
+    assert fragment in str(info.value)
+    assert "<=" in str(info.value) or "within" in str(info.value)
+
+
+def test_element_names_must_be_strings():
+    with named("Body.name = 3", "non-empty string", exc=TypeError):
+        Body(3, 1.0, (1, 1, 1))  # type: ignore[arg-type]
+    with named("elements[s].marker_j = None", "non-empty string"):
+        Spring("s", "a", None, 1.0, 0.1)  # type: ignore[arg-type]
+    with named("FreeJoint.parent = 7"):
+        maglev.FreeJoint(parent=7)  # type: ignore[arg-type]
+
+
+def test_a_model_with_no_bodies_is_refused_by_name():
+    with named("ModelBuilder.bodies", "no Body", exc=ModelError):
+        ModelBuilder().build()
+    with named("ModelBuilder.bodies", "no Body", exc=ModelError):
+        ModelBuilder().add(Rail("r")).build()
+
+
+def test_an_element_of_the_wrong_kind_in_a_list_is_named():
+    b = ModelBuilder().add(car())
+    b.rails.append("left")  # type: ignore[arg-type]
+    with named("ModelBuilder.rails[0]", "str", exc=TypeError):
+        b.build()
+
+
+def test_a_stop_that_never_acts_or_has_its_gaps_reversed_is_refused():
+    with named("stops[s].landing_gap = None", "stuck_gap = None"):
+        GapStop("s", "car", "r", (0, 0, 0))
+    with named("stops[s].stuck_gap = 0.006", "< landing_gap = 0.005"):
+        GapStop("s", "car", "r", (0, 0, 0), landing_gap=5e-3, stuck_gap=6e-3)
+
+
+# ---- segments per magnet: bounded ------------------------------------------------------------
+@pytest.mark.parametrize("n", [10**12, 10**5, 1001])
+def test_segments_per_magnet_are_bounded_by_name(n):
+    """10**12 aborted the process allocating 24 TB; 10**5 ran at an unbounded cost."""
+    with named("magnets[m].n_segments", "<= 1000"):
+        one_magnet(n_segments=n).build()
+
+
+def test_numpy_scalars_are_accepted_everywhere_in_the_builder():
+    """``n_segments=np.int64(3)`` was refused: "int64 is not JSON serializable"."""
+    b = ModelBuilder().add(
+        Body(
+            "car",
+            np.float64(10.0),
+            np.array([1.0, 1.0, 1.0]),
+            joint=maglev.FreeJoint(position=(0.0, 0.0, np.float32(-5e-3))),
+        ),
+        Rail("rail"),
+        Magnet(
+            "m",
+            "car",
+            "rail",
+            np.zeros(3),
+            LAW,
+            n_segments=np.int64(3),
+            length=np.float64(0.15),
+        ),
+        GapStop("s", "car", "rail", (0, 0, 0), landing_gap=np.float64(5e-3)),
+    )
+    spec = json.loads(b.to_json())
+    assert spec["magnets"][0]["n_segments"] == 3
+    assert spec["bodies"][0]["mass"] == 10.0
+    assert b.build().magnet_names == ["m"]
+
+
+def test_a_sensor_position_without_a_sensor_body_is_flagged_as_ignored():
+    with ignored("magnets[m].sensor_position", "sensor_body"):
+        Magnet("m", "car", "rail", (0, 0, 0), LAW, sensor_position=(0.1, 0.0, 0.0))
+
+
+# ---- controllers: a float reference is a constant gap ---------------------------------------
+def test_a_float_reference_is_a_constant_gap():
+    pd = PdController(6000.0, 84.4, -0.0865, 3e-3)
+    assert pd.reference == Reference((0.0,), (3e-3,))
+    assert pd.spec()["reference"] == {"times": [0.0], "values": [3e-3]}
+    sf = maglev.StateFeedbackController(1.0, 1.0, 1.0, 0.0, 0.0, np.float64(4e-3))
+    assert sf.reference(10.0) == 4e-3
+
+
+@pytest.mark.parametrize("bad", [-3e-3, 0.0, float("nan"), 2.0])
+def test_a_float_reference_outside_the_gap_range_is_named(bad):
+    with named("reference = "):
+        PdController(6000.0, 84.4, 0.0, bad)
+
+
+def test_a_reference_of_the_wrong_type_is_named():
+    with named("reference = '3e-3'", exc=TypeError):
+        PdController(6000.0, 84.4, 0.0, "3e-3")  # type: ignore[arg-type]
+
+
+# ---- seeds --------------------------------------------------------------------------------------
+def test_a_sampling_seed_of_none_draws_a_fresh_seed_and_keeps_it():
+    a, b = Sampling(1e-3, noise_std=1e-6, seed=None), Sampling(1e-3, noise_std=1e-6, seed=None)
+    assert isinstance(a.seed, int) and 0 <= a.seed < 2**63
+    assert a.seed != b.seed
+    assert a.spec()["seed"] == a.seed  # the model's spec records the drawn seed
+
+
+@pytest.mark.parametrize("bad", ["1", 1.0, True])
+def test_a_seed_of_the_wrong_type_is_named(bad):
+    with named("seed = ", exc=TypeError):
+        Sampling(1e-3, seed=bad)
+
+
+def test_booleans_must_be_bool():
+    for bad in ("no", 0, None):
+        with named("delay = ", "bool", exc=TypeError):
+            Sampling(1e-3, delay=bad)
+    assert Sampling(1e-3, delay=np.bool_(True)).spec()["delay"] is True
