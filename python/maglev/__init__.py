@@ -12,7 +12,8 @@ statistics packages, pandas or matplotlib.
 from __future__ import annotations
 
 import importlib
-from typing import TYPE_CHECKING, Any
+
+TYPE_CHECKING = False  # typing.TYPE_CHECKING without importing typing (type checkers: True)
 
 _SUBMODULES = ("analysis", "digital", "fitting", "guideway", "linear", "magnetics", "scenarios")
 """Submodules reachable as attributes of the package (imported on first access)."""
@@ -128,7 +129,7 @@ __all__ = [
 """Every public name: those of ``_NAMES`` and the ``_SUBMODULES`` (tests/test_import.py checks)."""
 
 
-def __getattr__(name: str) -> Any:
+def __getattr__(name: str) -> object:
     """Import a public name or a submodule on first access and cache it on the package."""
     if name in _WHERE:
         value = getattr(importlib.import_module(_WHERE[name]), name)
