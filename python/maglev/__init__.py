@@ -27,6 +27,7 @@ _NAMES: dict[str, tuple[str, ...]] = {
         "ModelError",
         "__version__",
     ),
+    "maglev.io": ("load",),
     "maglev.linear": (
         "Equilibrium",
         "EquilibriumError",
@@ -122,6 +123,7 @@ __all__ = [
     "guideway",
     "linear",
     "linearise",
+    "load",
     "magnetics",
     "scenarios",
     "simulate",
@@ -160,6 +162,7 @@ if TYPE_CHECKING:  # the eager imports, for type checkers and IDEs
         ModelError,
         __version__,
     )
+    from maglev.io import load
     from maglev.linear import (
         Equilibrium,
         EquilibriumError,
