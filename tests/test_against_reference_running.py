@@ -100,6 +100,8 @@ class Case:
             dt=1e-4,
             output_rate=OUTPUT_RATE,
         )
+        # The start state conveyor_running trimmed to the rails (trim_to_rails).
+        self.y0_maglev = np.asarray(self.run.state[0])
         self.t = np.asarray(self.run.t)
         self.params = rs.from_spec(self.spec, t_end=float(self.t[-1]))
         self.y0 = rs.from_joint_state(self.y0_maglev, self.params)

@@ -143,8 +143,35 @@ def test_stiffness_study_table(tmp_path):
         ({"speed": math.nan}, "speed"),
         ({"length": 1.0}, "length"),
         ({"length": 12.0, "t_end": 100.0}, "t_end"),
+        ({"length": 1e5}, r"length = 100000.0 m: must be <= 1000 m"),
+        ({"irregularity_seed": -1}, "irregularity_seed = -1"),
+        ({"irregularity_seed": 2**70}, "irregularity_seed"),
+        ({"irregularity_seed": 1.5}, "irregularity_seed = 1.5"),
+        ({"irregularity_seed": True}, "irregularity_seed = True"),
+        ({"irregular": "no"}, "irregular = 'no'"),
+        ({"irregular": None}, "irregular = None"),
     ],
 )
 def test_bad_running_parameters(kwargs, name):
     with pytest.raises(maglev.InvalidParameterError, match=name):
         conveyor_running(**kwargs)
+
+
+def test_the_synthesis_bound_leaves_long_smooth_runs_alone():
+    # The limit is on the synthesised profile (its cost grows with length²), not the run.
+    r = conveyor_running(length=1e5, irregular=False, t_end=0.02)
+    assert r.meta["profile_source"] == "flat" and r.meta["profiles"] is None
+    assert r.meta["irregularity_seed"] is None
+    assert np.abs(r.gap - 3e-3).max() < 1e-12
+
+
+def test_a_fresh_irregularity_seed_is_drawn_and_recorded():
+    runs = [conveyor_running(length=8.0, irregularity_seed=None, t_end=0.02) for _ in range(2)]
+    seeds = [r.meta["irregularity_seed"] for r in runs]
+    assert all(isinstance(s, int) and 0 <= s < 2**63 for s in seeds)
+    assert seeds[0] != seeds[1]
+    # The recorded seed gives the same rails again, bit for bit.
+    again = rail_profiles(8.0, seed=seeds[0])
+    for side in ("left", "right"):
+        np.testing.assert_array_equal(runs[0].meta["profiles"][side].z, again[side].z)
+    assert conveyor_running(length=8.0, t_end=0.02).meta["irregularity_seed"] == 0

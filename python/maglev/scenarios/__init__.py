@@ -8,6 +8,7 @@ from maglev.scenarios.running import (
     rail_profiles,
     running_stiffness_study,
     sensor_accelerations,
+    trim_to_rails,
 )
 from maglev.scenarios.sweep import (
     SEED_002_STIFFNESSES,
@@ -23,6 +24,7 @@ __all__ = [
     "rail_profiles",
     "running_stiffness_study",
     "sensor_accelerations",
+    "trim_to_rails",
     "StiffnessSweep",
     "TrackRun",
     "conveyor_liftoff",
