@@ -623,8 +623,9 @@ def test_unknown_scenario_parameters_are_named():
 
 SCENARIO_NUMBERS = [
     ("sample_period", "sample_period", "positive", {}),
-    ("sensor_noise", "noise_std", "non_negative", {"sample_period": 1e-3}),
-    ("gap_quantum", "quantum", "non_negative", {"sample_period": 1e-3}),
+    # the scenario's own names (no longer the Sampling fields noise_std, quantum)
+    ("sensor_noise", "sensor_noise", "non_negative", {"sample_period": 1e-3}),
+    ("gap_quantum", "gap_quantum", "non_negative", {"sample_period": 1e-3}),
     ("supply_voltage", "supply_voltage", "positive", {"coil": "voltage"}),
     ("coil_resistance", "coil_resistance", "positive", {"coil": "voltage"}),
     ("current_limit", "current_limit", "positive", {}),
@@ -647,7 +648,7 @@ def test_bad_scenario_numbers_are_named(data):
     [
         ({"t_end": float("nan")}, "t_end = nan"),
         ({"t_end": float("inf")}, "t_end = inf"),
-        ({"t_end": -1.0}, "t_end must be >= t_down[1]"),
+        ({"t_end": -1.0}, "t_end = -1 s: must be >= the end of the landing ramp"),
         ({"dt": 0.0}, "dt = 0.0"),
         ({"dt": float("nan")}, "dt = nan"),
         ({"dt": -1e-3}, "dt = -0.001"),
@@ -655,7 +656,7 @@ def test_bad_scenario_numbers_are_named(data):
         ({"method": "euler"}, "`method`"),
         ({"output_rate": 0.0}, "output_rate = 0.0"),
         ({"output_rate": 1e12}, "output_rate = 1000000000000.0 Hz"),
-        ({"t_up": (0.2, 0.1)}, "t_up must satisfy"),
+        ({"t_up": (0.2, 0.1)}, "t_up = (0.2, 0.1) s: the lift-off ramp must"),
         ({"t_up": (float("nan"), 0.1)}, "must be finite"),
         ({"sample_period": 0.7}, "`sample_period` = 0.7"),
         ({"sample_period": "1e-3"}, "sample_period = '1e-3'"),
@@ -871,7 +872,7 @@ def test_digital_takes_numpy_periods_and_matches_the_critical_period(period):
         (["liftoff", "--force-table", "/nonexistent/x.npz"], "no such file"),
         (["liftoff", "--force-law", "bogus"], "invalid choice"),
         (["liftoff", "--coil", "bogus"], "invalid choice"),
-        (["liftoff", "--t-end", "1"], "t_end must be >= t_down[1]"),
+        (["liftoff", "--t-end", "1"], "t_end = 1 s: must be >= the end of the landing ramp"),
         (["table", "nope"], "force table 'nope'"),
         (["table", "/nonexistent/x.csv"], "no such file"),
         (["table", "empm_conveyor", "--gaps", "0"], "--gaps: must be finite and > 0"),

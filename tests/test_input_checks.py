@@ -257,3 +257,151 @@ def test_booleans_must_be_bool():
         with named("delay = ", "bool", exc=TypeError):
             Sampling(1e-3, delay=bad)
     assert Sampling(1e-3, delay=np.bool_(True)).spec()["delay"] is True
+
+
+# ---- the conveyor scenario ----------------------------------------------------------------------
+SHORT = {"t_up": (0.05, 0.15), "t_down": (0.4, 0.5), "t_end": 0.6}
+
+
+@pytest.mark.parametrize(
+    ("schedule", "fragments"),
+    [
+        ({"t_end": 5.0}, ("t_end = 5 s", "end of the landing ramp (t_down[1] = 8 s)")),
+        (
+            {"t_up": (1.0, 3.0), "t_down": (2.0, 4.0)},
+            ("t_down = (2, 4) s", "after the lift-off ramp ends (t_up[1] = 3 s)"),
+        ),
+        ({"t_up": (2.0, 1.0)}, ("t_up = (2, 1) s", "lift-off ramp")),
+        ({"t_down": (8.0, 7.0)}, ("t_down = (8, 7) s", "end after it starts")),
+        ({"t_up": 1.0}, ("t_up = 1.0", "two times")),
+        ({"t_up": ("1", "2")}, ("t_up[0] = '1'", "real number")),
+    ],
+)
+def test_an_impossible_lift_off_schedule_is_named_in_the_users_terms(schedule, fragments):
+    with named(*fragments):
+        maglev.scenarios.conveyor_liftoff(**schedule)
+    with named(*fragments):
+        maglev.scenarios.liftoff_model(**schedule)
+
+
+@pytest.mark.parametrize("n", [10**12, 10**5])
+def test_conveyor_segments_per_magnet_are_bounded_before_allocating(n):
+    """10**12 aborted the interpreter ("memory allocation of 24000000000000 bytes failed")."""
+    with named("n_segments = ", "<= 1000"):
+        maglev.scenarios.conveyor_liftoff(n_segments=n, **SHORT)
+
+
+@pytest.mark.parametrize(
+    ("override", "fragments"),
+    [
+        ({"mass": 1e20}, ("mass = 1e+20", "<= 1e+07 kg")),
+        ({"mass": "10"}, ("mass = '10'", "must be a real number")),
+        ({"mass": 10**400}, ("mass = ", "must be finite")),
+        ({"gap_nominal": 1e-300, "gap_stuck": 1e-301}, ("gap_nominal = 1e-300", ">= 1e-06 m")),
+        ({"lqr_q": (4e6, float("nan"))}, ("lqr_q[1] = nan",)),
+        ({"lqr_q": 4e6}, ("lqr_q = 4000000.0", "2 weights")),
+        ({"force_law": "EMPM"}, ("force_law = 'EMPM'", "one of")),
+        ({"sample_delay": "no", "sample_period": 1e-3}, ("sample_delay = 'no'", "bool")),
+    ],
+)
+def test_conveyor_numbers_are_real_finite_and_in_range_by_name(override, fragments):
+    with named(*fragments):
+        maglev.scenarios.conveyor_liftoff(**override, **SHORT)
+
+
+def test_every_design_field_is_checked_whatever_the_configuration():
+    """``magnet_mass=nan`` on a rigid conveyor was accepted (the field is unused there)."""
+    for field in ("magnet_mass", "guide_travel", "guide_stop_stiffness", "coil_resistance"):
+        with named(f"{field} = nan"):
+            maglev.scenarios.ConveyorDesign(**{field: float("nan")})
+    with named("magnet_size[1] = -0.02"):
+        maglev.scenarios.ConveyorDesign(magnet_size=(0.15, -0.02, 0.06))
+
+
+@pytest.mark.parametrize(
+    ("override", "name"),
+    [
+        ({"secondary_damping_ratio": 0.5}, "secondary_damping_ratio = 0.5"),
+        ({"magnet_mass": 20.0}, "magnet_mass = 20.0"),
+        ({"gap_sensor": "car_body"}, "gap_sensor = 'car_body'"),
+        ({"coil_resistance": 3.0}, "coil_resistance = 3.0"),
+        ({"voltage_control": "pd"}, "voltage_control = 'pd'"),
+        ({"force_table": "ems_u_magnet"}, "force_table = 'ems_u_magnet'"),
+        ({"coil": "voltage", "lqr_r": 1.0}, "lqr_r = 1.0"),
+    ],
+)
+def test_a_set_parameter_the_configuration_ignores_is_flagged(override, name):
+    with ignored(name, "ignored"):
+        maglev.scenarios.ConveyorDesign(**override)
+
+
+def test_defaults_and_used_parameters_are_not_flagged():
+    maglev.scenarios.ConveyorDesign(secondary_stiffness=30e3, secondary_damping_ratio=0.5)
+    maglev.scenarios.ConveyorDesign(coil="voltage", coil_resistance=3.0, lqr_q=[4e6, 4e2])
+    maglev.scenarios.ConveyorDesign(lqr_q=np.array([4e6, 4e2]), secondary_damping_ratio=0.3)
+
+
+def test_a_design_too_light_for_its_magnets_names_the_users_parameters_not_k_i():
+    """Was "k_i = 0.0: must be finite and > 0 N/A" (an internal name)."""
+    with pytest.raises(InvalidParameterError) as info:
+        maglev.scenarios.ConveyorDesign(mass=1e-30).gains  # noqa: B018
+    message = str(info.value)
+    assert message.startswith("mass = 1e-30 kg, gap_nominal = 0.003 m")
+    assert "no current gain" in message
+
+
+def test_a_guide_spring_too_soft_is_refused_by_its_stiffness():
+    """Was "elements[front_left_guide_stop].upper = 3883433400…" (an internal element)."""
+    with named("secondary_stiffness = 1e-300 N/m", "must be >= 388.3 N/m"):
+        maglev.scenarios.ConveyorDesign(secondary_stiffness=1e-300)
+
+
+def test_a_soft_guide_spring_keeps_a_positive_length():
+    """2 kN/m deflects the springs 0.19 m, beyond the 0.1 m default free length: the
+    springs are made longer, so they push (not pull) the magnets down."""
+    design = maglev.scenarios.ConveyorDesign(secondary_stiffness=2e3)
+    b = design.builder(REF, on_time=0.0, off_time=None)
+    spring = next(e for e in b.elements if e.name == "front_left_spring")
+    top = next(m for m in b.markers if m.name == "front_left_spring_top")
+    deflection = design.car_mass / 4.0 * 9.80665 / 2e3
+    assert spring.free_length == pytest.approx(2.0 * (deflection + design.guide_travel))
+    # the spring top sits above the pole at every travel the guide stops allow
+    assert top.position[2] + deflection - design.guide_travel > 0.0
+
+
+def test_a_noise_seed_of_none_draws_a_seed_and_the_result_records_it():
+    design = maglev.scenarios.ConveyorDesign(sample_period=1e-3, sensor_noise=1e-6, noise_seed=None)
+    assert isinstance(design.noise_seed, int) and 0 <= design.noise_seed < 2**63
+    assert design.sampling.seed == design.noise_seed
+    assert design.as_meta()["noise_seed"] == design.noise_seed
+    r = maglev.scenarios.conveyor_liftoff(
+        sample_period=1e-3, sensor_noise=1e-6, noise_seed=None, **SHORT
+    )
+    seed = r.meta["design"]["noise_seed"]
+    assert isinstance(seed, int)
+    again = maglev.scenarios.conveyor_liftoff(
+        sample_period=1e-3, sensor_noise=1e-6, noise_seed=seed, **SHORT
+    )
+    np.testing.assert_array_equal(again.gap, r.gap)  # the recorded seed repeats the run
+
+
+def test_the_sweep_checks_its_arguments_by_name():
+    sweep = maglev.scenarios.secondary_stiffness_sweep
+    with named("stiffnesses[1] = -1.0"):
+        sweep([30e3, -1.0], **SHORT)
+    with named("include_rigid = 'yes'"):
+        sweep(include_rigid="yes", **SHORT)
+    with named("window = (0.4, 0.2) s", "start < end"):
+        sweep(window=(0.4, 0.2), **SHORT)
+    with named("secondary_stiffness = 30000.0", "set by the sweep"):
+        sweep(secondary_stiffness=30e3, **SHORT)
+
+
+def test_the_sweeps_rigid_row_does_not_flag_the_suspensions_parameters():
+    """The rigid row ignores damping_ratio and magnet_mass legitimately: not flagged."""
+    sweep = maglev.scenarios.secondary_stiffness_sweep(
+        [30e3], damping_ratio=0.5, magnet_mass=25.0, window=(0.2, 0.4), **SHORT
+    )
+    assert list(sweep.table["label"]) == ["rigid", "30 kN/m"]
+    assert sweep.cases[1].result.meta["design"]["magnet_mass"] == 25.0
+    assert sweep.cases[0].result.meta["design"]["magnet_mass"] == 30.4  # the default

@@ -12,6 +12,7 @@ Q = diag(4e6, 4e2), R = 0.25.
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from functools import cached_property
@@ -20,7 +21,18 @@ import numpy as np
 from scipy.optimize import brentq
 
 from maglev._maglev import InvalidParameterError, Model
-from maglev._validate import count, non_negative, positive
+from maglev._validate import (
+    bounded,
+    choice,
+    count,
+    finite,
+    flag,
+    fresh_seed,
+    ignored,
+    non_negative,
+    positive,
+    show,
+)
 from maglev.control import (
     PdGains,
     Reference,
@@ -40,6 +52,13 @@ from maglev.magnet import (
     VoltageCoil,
 )
 from maglev.model import (
+    MAX_CURRENT,
+    MAX_DAMPING,
+    MAX_GAP,
+    MAX_MASS,
+    MAX_POLE_LENGTH,
+    MAX_SEGMENTS,
+    MAX_STIFFNESS,
     Body,
     Bushing,
     FreeJoint,
@@ -50,6 +69,7 @@ from maglev.model import (
     Rail,
     TrackFrame,
     TrackRail,
+    _inertia,
     box_inertia,
 )
 from maglev.result import Result
@@ -73,6 +93,116 @@ RAIL_Y = 0.4
 
 BODY_SIZE = (1.2, 1.0, 0.3)
 """Box whose uniform-density inertia stands for the conveyor [m]."""
+
+MIN_GAP = 1.0e-6
+"""Smallest gap of the design [m] (1 µm)."""
+
+MAX_SPRING_DEFLECTION = 1.0
+"""Largest static deflection [m] of a guide spring under the car body (a softer spring is
+refused by its ``secondary_stiffness``)."""
+
+_SUSPENSION_FIELDS = (
+    "secondary_damping_ratio",
+    "magnet_mass",
+    "magnet_size",
+    "guide_travel",
+    "guide_stop_stiffness",
+    "guide_stop_damping",
+    "gap_sensor",
+)
+"""ConveyorDesign fields that only a secondary suspension uses."""
+
+_VOLTAGE_FIELDS = (
+    "coil_resistance",
+    "supply_voltage",
+    "lqr_q_voltage",
+    "lqr_r_voltage",
+    "voltage_control",
+)
+"""ConveyorDesign fields that only a voltage coil uses."""
+
+
+def _weights(name: str, value, n: int, units: tuple[str, ...]) -> tuple[float, ...]:
+    """``n`` LQR weights, each finite, >= 0 and <= 1e20 [units], named ``name[k]``."""
+    if isinstance(value, str | bytes):
+        items = None
+    else:
+        try:
+            items = list(value)
+        except TypeError:
+            items = None
+    if items is None or len(items) != n:
+        raise InvalidParameterError(
+            f"{name} = {show(value)}: must be {n} weights [{', '.join(units)}]"
+        )
+    return tuple(
+        non_negative(f"{name}[{k}]", x, unit, high=1.0e20)
+        for k, (x, unit) in enumerate(zip(items, units, strict=True))
+    )
+
+
+def _differs(value, default) -> bool:
+    """Whether a design field was set to something other than its default (sequences by
+    their items)."""
+    if isinstance(default, tuple) and not isinstance(value, str):
+        try:
+            return tuple(value) != default
+        except TypeError:
+            return True
+    try:
+        return bool(value != default)
+    except (TypeError, ValueError):  # e.g. an array compared with a scalar
+        return True
+
+
+def check_schedule(t_up, t_down, t_end) -> tuple[tuple[float, float], tuple[float, float], float]:
+    """The lift-off schedule as floats, or InvalidParameterError in the caller's terms.
+
+    ``t_up`` = (start, end) of the lift-off ramp [s], ``0 <= t_up[0] < t_up[1]``;
+    ``t_down`` = (start, end) of the landing ramp [s], after the lift-off ramp:
+    ``t_up[1] < t_down[0] < t_down[1]``; ``t_end`` [s] at or after the landing ramp's end.
+    """
+
+    def pair(name: str, value, what: str) -> tuple[float, float]:
+        if isinstance(value, str | bytes):
+            items = None
+        else:
+            try:
+                items = list(value)
+            except TypeError:
+                items = None
+        if items is None or len(items) != 2:
+            raise InvalidParameterError(
+                f"{name} = {show(value)}: must be two times (start, end of the {what}) [s]"
+            )
+        return (
+            finite(f"{name}[0]", items[0], "s", magnitude=1.0e9),
+            finite(f"{name}[1]", items[1], "s", magnitude=1.0e9),
+        )
+
+    u0, u1 = pair("t_up", t_up, "lift-off ramp")
+    d0, d1 = pair("t_down", t_down, "landing ramp")
+    te = finite("t_end", t_end, "s", magnitude=1.0e9)
+    if not 0.0 <= u0 < u1:
+        raise InvalidParameterError(
+            f"t_up = ({u0:g}, {u1:g}) s: the lift-off ramp must start at or after 0 s and end "
+            "after it starts"
+        )
+    if not u1 < d0:
+        raise InvalidParameterError(
+            f"t_down = ({d0:g}, {d1:g}) s: the landing ramp must start after the lift-off ramp "
+            f"ends (t_up[1] = {u1:g} s)"
+        )
+    if not d0 < d1:
+        raise InvalidParameterError(
+            f"t_down = ({d0:g}, {d1:g}) s: the landing ramp must end after it starts"
+        )
+    if te < d1:
+        raise InvalidParameterError(
+            f"t_end = {te:g} s: must be >= the end of the landing ramp (t_down[1] = {d1:g} s), "
+            "or the run stops before the conveyor has landed"
+        )
+    return (u0, u1), (d0, d1), te
 
 
 @dataclass(frozen=True)
@@ -136,6 +266,22 @@ class TrackRun:
 class ConveyorDesign:
     """Everything that defines the rigid conveyor and its levitation loops.
 
+    Every field is checked, whatever the configuration uses, and refused by name when it is
+    not a real number (strings are not converted; flags are bools), not finite or outside
+    its range: ``mass`` (0, 1e7] kg; gaps [1e-6, 1] m with gap_stuck < gap_nominal <
+    gap_landing; ``n_segments`` [1, 1000]; ``pole_length`` and ``magnet_size`` (0, 10] m;
+    ``current_limit`` (0, 1e5] A; ``driver_cutoff`` (0, 1e7] rad/s; LQR state weights
+    [0, 1e20], input weights (0, 1e12]; ``coil_resistance`` (0, 1e6] Ω; ``supply_voltage``
+    (0, 1e6] V; ``sensor_noise``, ``gap_quantum`` [0, 1] m; stiffnesses (0, 1e12] N/m (a
+    guide spring's static deflection at most 1 m); dampings [0, 1e10] N·s/m;
+    ``secondary_damping_ratio`` [0, 10]; ``magnet_mass`` (0, 1e7] kg with 4·magnet_mass <
+    mass; ``guide_travel`` (0, 1] m. A parameter the configuration ignores, set to other
+    than its default (``secondary_damping_ratio`` or ``magnet_mass`` without
+    ``secondary_stiffness``; ``coil_resistance`` with ``coil="current"``; ``force_table``
+    unless ``force_law="table"``; ``law`` with it; ``lqr_q`` under voltage state feedback),
+    is warned about (``maglev.warnings.IgnoredParameterWarning``) or, where that class is
+    missing, refused.
+
     Attributes
     ----------
     mass : float
@@ -195,8 +341,10 @@ class ConveyorDesign:
         Gap sensor noise standard deviation [m] of the digital controllers; default 0.
     gap_quantum : float
         Gap sensor quantisation step [m] of the digital controllers; default 0.
-    noise_seed : int
-        Seed of the sensor noise (each magnet its own stream); default 0.
+    noise_seed : int or None
+        Seed of the sensor noise (each magnet its own stream), in [0, 2⁶⁴); default 0. None
+        draws a fresh seed, kept in this field (so a result's ``meta["design"]`` records
+        it).
     stop_stiffness : float
         Landing/stuck stop stiffness per corner [N/m]; default 1e7.
     stop_damping : float
@@ -245,7 +393,7 @@ class ConveyorDesign:
     sample_delay: bool = False
     sensor_noise: float = 0.0
     gap_quantum: float = 0.0
-    noise_seed: int = 0
+    noise_seed: int | None = 0
     stop_stiffness: float = 1.0e7
     stop_damping: float = 5.0e4
     inertia: Sequence | None = None
@@ -259,61 +407,81 @@ class ConveyorDesign:
     gap_sensor: str = "magnet"
 
     def __post_init__(self) -> None:
-        positive("mass", self.mass, "kg")
-        count("n_segments", self.n_segments)
-        positive("pole_length", self.pole_length, "m")
-        positive("current_limit", self.current_limit, "A")
-        positive("driver_cutoff", self.driver_cutoff, "rad/s")
-        positive("stop_stiffness", self.stop_stiffness, "N/m")
-        c_pm = self.law.c_pm
+        # Every field is checked, whatever the configuration uses (ranges in the docstring).
+        positive("mass", self.mass, "kg", high=MAX_MASS)
         for name in ("gap_nominal", "gap_landing", "gap_stuck"):
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value)):
-                raise InvalidParameterError(f"{name} = {value!r}: must be a finite gap [m]")
-            if value + c_pm <= 0.0:
-                raise InvalidParameterError(
-                    f"{name} = {value} m: must satisfy c + c_pm > 0 (c_pm = {c_pm} m), "
-                    "where the EM-PM force law is defined"
-                )
-        if not 0.0 < self.gap_stuck < self.gap_nominal < self.gap_landing:
+            bounded(name, getattr(self, name), "m", MIN_GAP, MAX_GAP)
+        count("n_segments", self.n_segments, 1, MAX_SEGMENTS)
+        positive("pole_length", self.pole_length, "m", high=MAX_POLE_LENGTH)
+        positive("current_limit", self.current_limit, "A", high=MAX_CURRENT)
+        positive("driver_cutoff", self.driver_cutoff, "rad/s", high=1.0e7)
+        _weights("lqr_q", self.lqr_q, 2, ("1/m²", "s²/m²"))
+        positive("lqr_r", self.lqr_r, "1/A²", high=1.0e12)
+        choice("force_law", self.force_law, ("empm", "linear", "table"))
+        if not isinstance(self.force_table, ForceTable | str | os.PathLike):
+            raise TypeError(
+                f"force_table = {self.force_table!r}: must be a ForceTable, a packaged table's "
+                "name or a .csv/.npz path"
+            )
+        if not isinstance(self.law, EmPmLaw):
+            raise TypeError(f"law = {self.law!r}: must be a maglev.EmPmLaw")
+        choice("coil", self.coil, ("current", "voltage"))
+        positive("coil_resistance", self.coil_resistance, "Ω", high=1.0e6)
+        positive("supply_voltage", self.supply_voltage, "V", high=1.0e6)
+        _weights("lqr_q_voltage", self.lqr_q_voltage, 3, ("1/m²", "s²/m²", "1/A²"))
+        positive("lqr_r_voltage", self.lqr_r_voltage, "1/V²", high=1.0e12)
+        choice("voltage_control", self.voltage_control, ("state_feedback", "pd"))
+        if self.sample_period is not None:
+            positive("sample_period", self.sample_period, "s")
+        flag("sample_delay", self.sample_delay)
+        non_negative("sensor_noise", self.sensor_noise, "m", high=MAX_GAP)
+        non_negative("gap_quantum", self.gap_quantum, "m", high=MAX_GAP)
+        positive("stop_stiffness", self.stop_stiffness, "N/m", high=MAX_STIFFNESS)
+        non_negative("stop_damping", self.stop_damping, "N·s/m", high=MAX_DAMPING)
+        if self.inertia is not None:
+            _inertia("inertia", self.inertia)
+        if self.secondary_stiffness is not None:
+            positive("secondary_stiffness", self.secondary_stiffness, "N/m", high=MAX_STIFFNESS)
+        non_negative("secondary_damping_ratio", self.secondary_damping_ratio, "", high=10.0)
+        positive("magnet_mass", self.magnet_mass, "kg", high=MAX_MASS)
+        try:
+            size = tuple(self.magnet_size)
+        except TypeError:
+            size = ()
+        if len(size) != 3:
+            raise InvalidParameterError(
+                f"magnet_size = {self.magnet_size!r}: must be 3 lengths (length, width, height) [m]"
+            )
+        for k, x in enumerate(size):
+            positive(f"magnet_size[{k}]", x, "m", high=MAX_POLE_LENGTH)
+        positive("guide_travel", self.guide_travel, "m", high=MAX_GAP)
+        positive("guide_stop_stiffness", self.guide_stop_stiffness, "N/m", high=MAX_STIFFNESS)
+        non_negative("guide_stop_damping", self.guide_stop_damping, "N·s/m", high=MAX_DAMPING)
+        choice("gap_sensor", self.gap_sensor, ("magnet", "car_body"))
+
+        # Consistency, named in the user's terms.
+        if not self.gap_stuck < self.gap_nominal < self.gap_landing:
             raise InvalidParameterError(
                 f"gaps: must satisfy 0 < gap_stuck ({self.gap_stuck} m) < gap_nominal "
                 f"({self.gap_nominal} m) < gap_landing ({self.gap_landing} m)"
             )
         if self.secondary_stiffness is not None:
-            positive("secondary_stiffness", self.secondary_stiffness, "N/m")
-            non_negative("secondary_damping_ratio", self.secondary_damping_ratio, "")
-            positive("magnet_mass", self.magnet_mass, "kg")
-            positive("guide_travel", self.guide_travel, "m")
-            positive("guide_stop_stiffness", self.guide_stop_stiffness, "N/m")
-            non_negative("guide_stop_damping", self.guide_stop_damping, "N·s/m")
             if 4.0 * self.magnet_mass >= self.mass:
                 raise InvalidParameterError(
                     f"magnet_mass = {self.magnet_mass} kg: four magnets must weigh less than "
                     f"mass = {self.mass} kg"
                 )
-        if self.gap_sensor not in ("magnet", "car_body"):
-            raise InvalidParameterError(
-                f"gap_sensor = {self.gap_sensor!r}: must be one of 'magnet', 'car_body'"
-            )
-        if self.force_law not in ("empm", "linear", "table"):
-            raise InvalidParameterError(
-                f"force_law = {self.force_law!r}: must be one of 'empm', 'linear', 'table'"
-            )
-        if self.force_law == "table" and not isinstance(self.force_table, ForceTable):
-            self.table  # noqa: B018 - loads it, naming a bad name or path
-        if self.coil not in ("current", "voltage"):
-            raise InvalidParameterError(
-                f"coil = {self.coil!r}: must be one of 'current', 'voltage'"
-            )
-        if self.coil == "voltage":
-            positive("coil_resistance", self.coil_resistance, "Ω")
-            positive("supply_voltage", self.supply_voltage, "V")
-        if self.voltage_control not in ("state_feedback", "pd"):
-            raise InvalidParameterError(
-                f"voltage_control = {self.voltage_control!r}: must be one of 'state_feedback', 'pd'"
-            )
+            deflection = self.car_mass / 4.0 * GRAVITY / self.secondary_stiffness
+            if deflection > MAX_SPRING_DEFLECTION:
+                floor = self.car_mass / 4.0 * GRAVITY / MAX_SPRING_DEFLECTION
+                raise InvalidParameterError(
+                    f"secondary_stiffness = {self.secondary_stiffness} N/m: must be >= "
+                    f"{floor:.4g} N/m (the guide springs would deflect {deflection:.3g} m under "
+                    f"the car body, more than {MAX_SPRING_DEFLECTION} m)"
+                )
         if self.sample_period is not None:
+            if self.noise_seed is None:  # a fresh seed, kept in the design (and meta)
+                object.__setattr__(self, "noise_seed", fresh_seed())
             # Sampling checks period, noise, quantum, seed and names them.
             self.sampling  # noqa: B018
         else:
@@ -328,6 +496,39 @@ class ConveyorDesign:
                         f"{name} = {getattr(self, name)!r}: only digital controllers have it; "
                         "set sample_period too"
                     )
+        self._flag_ignored()
+        if self.force_law == "table" and not isinstance(self.force_table, ForceTable):
+            self.table  # noqa: B018 - loads it, naming a bad name or path
+
+    def _flag_ignored(self) -> None:
+        """Warns about (or refuses) the set parameters the configuration ignores."""
+        rigid = self.secondary_stiffness is None
+        current = self.coil == "current"
+        state_feedback = not current and self.voltage_control == "state_feedback"
+        rules = [
+            (rigid, "without secondary_stiffness (a rigid conveyor)", _SUSPENSION_FIELDS),
+            (current, "with coil = 'current' (no voltage coil)", _VOLTAGE_FIELDS),
+            (
+                state_feedback,
+                "with coil = 'voltage' and voltage_control = 'state_feedback' (no PD, no "
+                "current driver)",
+                ("lqr_q", "lqr_r", "driver_cutoff"),
+            ),
+            (
+                not current and not state_feedback,
+                "with voltage_control = 'pd' (the PD gains come from lqr_q, lqr_r)",
+                ("lqr_q_voltage", "lqr_r_voltage"),
+            ),
+            (self.force_law != "table", "unless force_law = 'table'", ("force_table",)),
+            (self.force_law == "table", "with force_law = 'table' (the table's law)", ("law",)),
+        ]
+        fields = self.__dataclass_fields__
+        for applies, reason, names in rules:
+            if not applies:
+                continue
+            for name in names:
+                if _differs(getattr(self, name), fields[name].default):
+                    ignored(name, getattr(self, name), reason)
 
     @property
     def car_mass(self) -> float:
@@ -386,7 +587,19 @@ class ConveyorDesign:
     def gains(self) -> PdGains:
         """PD gains by LQR on the per-corner linearised model at the nominal gap."""
         _, k_c, k_i = self.magnet_law().gains(self.equilibrium_current, self.gap_nominal)
+        self._check_authority(k_i)
         return pd_gains_lqr(self.corner_mass, k_c, k_i, q=self.lqr_q, r=self.lqr_r)
+
+    def _check_authority(self, k_i: float) -> None:
+        """The magnets must have a current gain at the trim (a controller acts through it),
+        else InvalidParameterError naming the design's parameters."""
+        if not (math.isfinite(k_i) and k_i > 0.0):
+            raise InvalidParameterError(
+                f"mass = {self.mass} kg, gap_nominal = {self.gap_nominal} m: the magnets have "
+                f"no current gain at this trim (dF/di = {k_i:.3g} N/A at "
+                f"{self.equilibrium_current:.6g} A), so no controller can hold the gap; "
+                "choose another mass, gap or force law"
+            )
 
     @cached_property
     def voltage_gains(self) -> VoltageGains:
@@ -399,6 +612,7 @@ class ConveyorDesign:
                 "flux_linkage, a linear law an inductance)"
             )
         e = law.evaluate(self.equilibrium_current, self.gap_nominal)
+        self._check_authority(float(e.lift_d_current))
         return voltage_gains_lqr(
             self.corner_mass,
             float(-e.lift_d_gap),
@@ -522,7 +736,15 @@ class ConveyorDesign:
             return weight - pull - self.stop_stiffness * sink
 
         upper = self.corner_mass * GRAVITY / self.stop_stiffness
-        sink = 0.0 if excess(0.0) <= 0.0 else brentq(excess, 0.0, upper, xtol=1e-15, rtol=1e-15)
+        if excess(0.0) <= 0.0:
+            return -self.gap_landing
+        try:
+            sink = brentq(excess, 0.0, upper, xtol=1e-15, rtol=1e-15, maxiter=500)
+        except (RuntimeError, ValueError):  # pragma: no cover - the ranges prevent it
+            raise InvalidParameterError(
+                f"stop_stiffness = {self.stop_stiffness} N/m, mass = {self.mass} kg: no resting "
+                "height on the landing stops found"
+            ) from None
         return -(self.gap_landing + sink)
 
     def levitated_state(self, model: Model) -> np.ndarray:
@@ -646,6 +868,7 @@ def liftoff_model(
 ) -> tuple[Model, Reference, ModelBuilder]:
     """The compiled lift-off model, its gap reference and the builder it came from."""
     design = design or ConveyorDesign()
+    t_up, t_down, t_end = check_schedule(t_up, t_down, t_end)
     reference = liftoff_reference(design.gap_landing, design.gap_nominal, t_up, t_down, t_end)
     builder = design.builder(reference, on_time=t_up[0], off_time=t_down[1])
     return builder.build(), reference, builder
@@ -708,6 +931,7 @@ def conveyor_liftoff(
             f"unknown conveyor_liftoff parameter(s) {sorted(unknown)}: allowed are dt, t_end, "
             f"output_rate, method, rtol, atol, t_up, t_down, {allowed}"
         )
+    t_up, t_down, t_end = check_schedule(t_up, t_down, t_end)
     conveyor = ConveyorDesign(**design)  # type: ignore[arg-type]
     model, reference, _ = liftoff_model(conveyor, t_up=t_up, t_down=t_down, t_end=t_end)
     meta = {

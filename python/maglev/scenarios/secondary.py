@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
+from maglev._maglev import InvalidParameterError
 from maglev.model import (
     Body,
     EndStop,
@@ -31,7 +32,15 @@ if TYPE_CHECKING:
     from maglev.scenarios.conveyor import ConveyorDesign
 
 SPRING_LENGTH = 0.1
-"""Free length of the guide springs [m] (geometry only: the force depends on deflection)."""
+"""Free length of the guide springs [m] (geometry only: the force depends on deflection);
+longer where a soft spring's deflection plus the guide travel would reach half of it, so the
+spring never passes through zero length."""
+
+
+def spring_length(design: ConveyorDesign, gravity: float) -> float:
+    """Free length [m] of the guide springs: :data:`SPRING_LENGTH`, or twice the deflection
+    plus travel when that is longer."""
+    return max(SPRING_LENGTH, 2.0 * (spring_deflection(design, gravity) + design.guide_travel))
 
 
 def spring_deflection(design: ConveyorDesign, gravity: float) -> float:
@@ -60,6 +69,11 @@ def resting_pose(design: ConveyorDesign, gravity: float) -> tuple[float, float]:
         stop_sink = stop_force / design.guide_stop_stiffness
         corner_load = design.car_mass / 4.0 * gravity + stop_force - k * travel
         skid_sink = max(0.0, corner_load / design.stop_stiffness)
+    if not (math.isfinite(skid_sink) and math.isfinite(stop_sink)):  # pragma: no cover
+        raise InvalidParameterError(
+            f"secondary_stiffness = {k} N/m, guide_stop_stiffness = "
+            f"{design.guide_stop_stiffness} N/m: no resting pose on the stops found"
+        )
     return -(design.gap_landing + skid_sink), lower - stop_sink
 
 
@@ -86,6 +100,7 @@ def add_suspended_conveyor(
         return {}
 
     damping = spring_damping(design)
+    length = spring_length(design, gravity)
     z_car, travel0 = resting_pose(design, gravity)
     b.add(
         Body(
@@ -114,7 +129,7 @@ def add_suspended_conveyor(
                 ),
             ),
             Marker(f"{name}_guide", body="conveyor", position=(x, y, -s_eq)),
-            Marker(f"{name}_spring_top", body="conveyor", position=(x, y, -s_eq + SPRING_LENGTH)),
+            Marker(f"{name}_spring_top", body="conveyor", position=(x, y, -s_eq + length)),
             Marker(f"{name}_pole", body=magnet),
             Spring(
                 f"{name}_spring",
@@ -122,7 +137,7 @@ def add_suspended_conveyor(
                 marker_j=f"{name}_spring_top",
                 stiffness=k,
                 damping=damping,
-                free_length=SPRING_LENGTH,
+                free_length=length,
             ),
             EndStop(
                 f"{name}_guide_stop",

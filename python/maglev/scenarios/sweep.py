@@ -12,8 +12,17 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from maglev import analysis
+from maglev._maglev import InvalidParameterError
+from maglev._validate import finite, flag, fresh_seed, non_negative, positive, show
+from maglev.model import MAX_STIFFNESS
 from maglev.result import Result
-from maglev.scenarios.conveyor import ConveyorDesign, conveyor_liftoff, liftoff_model
+from maglev.scenarios.conveyor import (
+    _SUSPENSION_FIELDS,
+    ConveyorDesign,
+    check_schedule,
+    conveyor_liftoff,
+    liftoff_model,
+)
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -23,6 +32,21 @@ SEED_002_STIFFNESSES = (22.5e3, 25.0e3, 27.5e3, 30.0e3, 32.5e3)
 
 FAILURE_EVENTS = ("rail_contact", "collision", "unstable")
 """Event kinds that mean a levitation failed."""
+
+
+def check_window(window) -> tuple[float, float]:
+    """A statistics window ``(start, end)`` [s] with start < end, else InvalidParameterError."""
+    try:
+        start, end = window
+    except (TypeError, ValueError):
+        raise InvalidParameterError(
+            f"window = {show(window)}: must be two times (start, end) [s] or None"
+        ) from None
+    start = finite("window[0]", start, "s", magnitude=1.0e9)
+    end = finite("window[1]", end, "s", magnitude=1.0e9)
+    if not start < end:
+        raise InvalidParameterError(f"window = ({start:g}, {end:g}) s: must have start < end")
+    return start, end
 
 
 @dataclass
@@ -112,13 +136,16 @@ def secondary_stiffness_sweep(
     Parameters
     ----------
     stiffnesses : sequence of float
-        Guide spring stiffnesses [N/m]; default those of seed 002 (22.5–32.5 kN/m).
+        Guide spring stiffnesses [N/m], each within (0, 1e12]; default those of seed 002
+        (22.5–32.5 kN/m).
     damping_ratio : float, default 0.3
-        ζ of the guide dampers (c = 2 ζ √(k m), m = car body mass / 4).
+        ζ of the guide dampers (c = 2 ζ √(k m), m = car body mass / 4), within [0, 10];
+        not applied to the rigid row.
     include_rigid : bool, default True
         Also run the conveyor without a secondary suspension (the first row).
     gap_tolerance : float, default 0.25e-3
         A run levitated stably if every corner gap stays within this of the nominal gap [m]
+        (within (0, 1])
         over ``window`` and no rail contact, collision or instability happened while the
         controllers were on.
     window : (float, float) or None
@@ -127,7 +154,9 @@ def secondary_stiffness_sweep(
         Lift-off and landing ramps [s].
     **liftoff
         Further keyword arguments of :func:`maglev.scenarios.conveyor_liftoff` (``dt``,
-        ``method``, design overrides such as ``mass``).
+        ``method``, design overrides such as ``mass``; the suspension's own, such as
+        ``magnet_mass``, apply to the suspended rows only). ``noise_seed=None`` draws one
+        seed for every case, recorded in ``meta``.
 
     Returns
     -------
@@ -141,18 +170,51 @@ def secondary_stiffness_sweep(
     """
     from maglev import linear
 
-    window = window or (t_up[1] + 1.0, t_down[0])
+    if "secondary_stiffness" in liftoff or "secondary_damping_ratio" in liftoff:
+        name = (
+            "secondary_stiffness"
+            if "secondary_stiffness" in liftoff
+            else ("secondary_damping_ratio")
+        )
+        raise InvalidParameterError(
+            f"{name} = {show(liftoff[name])}: set by the sweep itself (use stiffnesses and "
+            "damping_ratio)"
+        )
+    if isinstance(stiffnesses, str) or not isinstance(stiffnesses, Sequence | np.ndarray):
+        raise InvalidParameterError(
+            f"stiffnesses = {show(stiffnesses)}: must be a sequence of stiffnesses [N/m]"
+        )
+    ks = [
+        positive(f"stiffnesses[{k}]", x, "N/m", high=MAX_STIFFNESS)
+        for k, x in enumerate(stiffnesses)
+    ]
+    non_negative("damping_ratio", damping_ratio, "", high=10.0)
+    flag("include_rigid", include_rigid)
+    positive("gap_tolerance", gap_tolerance, "m", high=1.0)
+    t_up, t_down, _ = check_schedule(t_up, t_down, liftoff.get("t_end", 10.0))
+    if window is None:
+        window = (t_up[1] + 1.0, t_down[0])
+    else:
+        window = check_window(window)
     cases_in: list[tuple[str, float | None]] = [("rigid", None)] if include_rigid else []
-    cases_in += [(f"{k / 1e3:g} kN/m", float(k)) for k in stiffnesses]
+    cases_in += [(f"{k / 1e3:g} kN/m", k) for k in ks]
     design_keys = set(ConveyorDesign.__dataclass_fields__)
     design_over = {k: v for k, v in liftoff.items() if k in design_keys}
+    run_over = {k: v for k, v in liftoff.items() if k not in design_keys}
+    if "noise_seed" in design_over and design_over["noise_seed"] is None:
+        design_over["noise_seed"] = fresh_seed()  # one drawn seed for every case (in meta)
     t_hold = 0.5 * (t_up[1] + t_down[0])
     cases, rows = [], []
     for label, k in cases_in:
-        over = dict(design_over, secondary_stiffness=k, secondary_damping_ratio=damping_ratio)
+        if k is None:  # the rigid conveyor: no suspension to set
+            over = {n: v for n, v in design_over.items() if n not in _SUSPENSION_FIELDS}
+        else:
+            over = dict(design_over, secondary_stiffness=k, secondary_damping_ratio=damping_ratio)
         design = ConveyorDesign(**over)
-        result = conveyor_liftoff(t_up=t_up, t_down=t_down, **{**liftoff, **over})
-        model, _, _ = liftoff_model(design, t_up=t_up, t_down=t_down)
+        result = conveyor_liftoff(t_up=t_up, t_down=t_down, **run_over, **over)
+        model, _, _ = liftoff_model(
+            design, t_up=t_up, t_down=t_down, t_end=liftoff.get("t_end", 10.0)
+        )
         eq = linear.equilibrium(model, design.levitated_state(model), t=t_hold)
         lin = linear.linearise(model, eq.y, t=t_hold)
         verdict = lin.verdict()
@@ -184,5 +246,10 @@ def secondary_stiffness_sweep(
     import pandas as pd  # here, not at the top: slow to import
 
     table = pd.DataFrame(rows)
-    meta = {"damping_ratio": damping_ratio, "gap_tolerance": gap_tolerance, **liftoff}
+    meta = {
+        "damping_ratio": damping_ratio,
+        "gap_tolerance": gap_tolerance,
+        **run_over,
+        **design_over,
+    }
     return StiffnessSweep(cases=cases, table=table, window=window, meta=meta)
