@@ -8,9 +8,12 @@ from __future__ import annotations
 import concurrent.futures
 import copy
 import dataclasses
+import json
 import math
 import multiprocessing
 import pickle
+import subprocess
+import sys
 
 import maglev
 import numpy as np
@@ -21,9 +24,6 @@ from maglev.control import Reference
 from maglev.io import load, load_model, load_spec, save_result
 from maglev.scenarios import conveyor_liftoff, conveyor_running
 from maglev.scenarios.conveyor import liftoff_model
-
-HAS_SPEC = hasattr(Model, "spec")
-needs_spec = pytest.mark.skipif(not HAS_SPEC, reason="the core predates Model.spec")
 
 LIFTOFF = {"t_end": 2.0, "t_up": (0.2, 0.5), "t_down": (1.6, 1.8)}
 MAGNET_CHANNELS = (
@@ -49,7 +49,7 @@ def run(case: str) -> maglev.Result:
     if case == "running":
         return conveyor_running(t_end=0.1, irregularity_seed=7)
     if case == "secondary":
-        return conveyor_liftoff(secondary_stiffness=25e3, **LIFTOFF)
+        return conveyor_liftoff(secondary_stiffness=25e3, dt=5e-4, **LIFTOFF)
     raise AssertionError(case)
 
 
@@ -156,7 +156,7 @@ def test_file_layout_is_readable_without_maglev(tmp_path):
     assert ds.attrs["meta_irregularity_seed"] == 7
     assert ds.attrs["meta_design.mass"] == 280.0
     assert ds.attrs["meta_scenario"] == "conveyor_running"
-    seeds = __import__("json").loads(ds.attrs["seeds_json"])
+    seeds = json.loads(ds.attrs["seeds_json"])
     assert seeds["meta.irregularity_seed"] == 7
     assert seeds["meta.design.noise_seed"] == 0
 
@@ -282,7 +282,6 @@ def test_a_model_of_another_run_is_refused(tmp_path):
         save_result(run("liftoff"), tmp_path / "y.nc", model=42)
 
 
-@needs_spec
 def test_a_saved_run_reproduces(tmp_path):
     model, _, _ = liftoff_model(t_up=LIFTOFF["t_up"], t_down=LIFTOFF["t_down"], t_end=2.0)
     r = run("liftoff")
@@ -307,25 +306,14 @@ def raw_without_wall_time(model: Model) -> dict:
     return raw
 
 
-def assert_same_raw(a: dict, b: dict) -> None:
-    assert set(a) == set(b)
-    for key in a:
-        if isinstance(a[key], np.ndarray):
-            assert np.array_equal(a[key], b[key]), key
-        else:
-            assert a[key] == b[key], key
-
-
-@needs_spec
 def test_models_pickle_by_their_description():
     model, *_ = liftoff_model(t_up=(0.01, 0.02), t_down=(0.03, 0.04), t_end=0.05)
     clone = pickle.loads(pickle.dumps(model))
     assert clone is not model and clone.spec == model.spec
-    assert_same_raw(raw_without_wall_time(model), raw_without_wall_time(clone))
+    assert_same(raw_without_wall_time(model), raw_without_wall_time(clone), "raw")
     assert copy.deepcopy(model).spec == model.spec
 
 
-@needs_spec
 def test_models_go_to_worker_processes():
     model, *_ = liftoff_model(t_up=(0.01, 0.02), t_down=(0.03, 0.04), t_end=0.05)
     here = maglev.simulate(model, t_end=0.05)
@@ -339,9 +327,24 @@ def test_models_go_to_worker_processes():
         assert there.events == here.events
 
 
-def test_pickling_a_model_without_a_description_says_why():
-    if HAS_SPEC:
-        pytest.skip("this core has Model.spec")
-    model, *_ = liftoff_model(t_up=(0.01, 0.02), t_down=(0.03, 0.04), t_end=0.05)
-    with pytest.raises(pickle.PicklingError, match="no JSON description"):
-        pickle.dumps(model)
+def test_importing_maglev_io_is_light_and_enough_to_pickle_models():
+    """``import maglev.io`` registers the pickling of models without NumPy, xarray or HDF5
+    (maglev/__init__ may import it eagerly), and a model pickled there rebuilds here."""
+    code = (
+        "import pickle, sys\n"
+        "import maglev.io\n"
+        "heavy = [m for m in ('numpy', 'xarray', 'h5py', 'h5netcdf') if m in sys.modules]\n"
+        "model = maglev.Model.from_json(SPEC)\n"
+        "sys.stdout.buffer.write(pickle.dumps((heavy, model)))\n"
+    )
+    model, _, builder = liftoff_model(t_up=(0.01, 0.02), t_down=(0.03, 0.04), t_end=0.05)
+    out = subprocess.run(
+        [sys.executable, "-c", f"SPEC = {builder.to_json()!r}\n" + code],
+        capture_output=True,
+        check=True,
+        timeout=120,
+    ).stdout
+    heavy, clone = pickle.loads(out)
+    assert heavy == []
+    assert clone.spec == builder.to_json()
+    assert_same(raw_without_wall_time(model), raw_without_wall_time(clone), "raw")
