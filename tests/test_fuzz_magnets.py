@@ -540,7 +540,11 @@ def test_huge_finite_pd_settings_end_in_an_event_not_garbage(gain, sign):
     with raises(InvalidParameterError, f"{gain} = "):
         pd(**{gain: sign * 1e300})
     model = corner(EmPmLaw(), CurrentDriver(), pd(**{gain: sign * largest}))
-    r = maglev.simulate(model, t_end=0.2)
+    try:
+        r = maglev.simulate(model, t_end=0.2)
+    except InvalidParameterError as exc:  # too stiff for the fixed step: refused by name
+        assert "dt = " in str(exc)
+        return
     assert np.all(np.isfinite(r.gap)) or kinds(r) & {"collision", "unstable"}
     if not kinds(r) & {"collision", "unstable"}:
         assert r.t[-1] == pytest.approx(0.2)

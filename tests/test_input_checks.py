@@ -299,7 +299,7 @@ def test_conveyor_segments_per_magnet_are_bounded_before_allocating(n):
         ({"mass": 10**400}, ("mass = ", "must be finite")),
         ({"gap_nominal": 1e-300, "gap_stuck": 1e-301}, ("gap_nominal = 1e-300", ">= 1e-06 m")),
         ({"lqr_q": (4e6, float("nan"))}, ("lqr_q[1] = nan",)),
-        ({"lqr_q": 4e6}, ("lqr_q = 4000000.0", "2 weights")),
+        ({"lqr_q": 4e6}, ("lqr_q = 4e+06", "2 weights")),
         ({"force_law": "EMPM"}, ("force_law = 'EMPM'", "one of")),
         ({"sample_delay": "no", "sample_period": 1e-3}, ("sample_delay = 'no'", "bool")),
     ],
@@ -400,8 +400,117 @@ def test_the_sweep_checks_its_arguments_by_name():
 def test_the_sweeps_rigid_row_does_not_flag_the_suspensions_parameters():
     """The rigid row ignores damping_ratio and magnet_mass legitimately: not flagged."""
     sweep = maglev.scenarios.secondary_stiffness_sweep(
-        [30e3], damping_ratio=0.5, magnet_mass=25.0, window=(0.2, 0.4), **SHORT
+        [30e3], damping_ratio=0.5, magnet_mass=25.0, window=(0.2, 0.4), dt=5e-4, **SHORT
     )
     assert list(sweep.table["label"]) == ["rigid", "30 kN/m"]
     assert sweep.cases[1].result.meta["design"]["magnet_mass"] == 25.0
     assert sweep.cases[0].result.meta["design"]["magnet_mass"] == 30.4  # the default
+
+
+# ---- the alignment: lengths bounded -------------------------------------------------------------
+def test_a_curve_too_long_is_refused_by_the_users_length_before_any_evaluation():
+    """``curve(100, 10, 10, lead_in=1e12).evaluate(...)`` built one sample per metre."""
+    from maglev.guideway import curve
+
+    with named("lead_in = 1e+12 m", "must be <= 100000 m"):
+        curve(100.0, 10.0, 10.0, lead_in=1e12)
+    with named("arc_length = 200000 m", "200020 m must be <= 100000 m"):
+        curve(1000.0, 10.0, 2e5)
+    assert curve(100.0, 10.0, 10.0, lead_in=9e4).length == pytest.approx(9e4 + 30.0)
+
+
+def test_an_alignment_too_long_is_refused_by_name():
+    from maglev.guideway import Alignment, Tangent
+
+    with named("Tangent.length = 1e+06", "<= 100000 m"):
+        Tangent(1e6)
+    with named("Alignment.sections", "total length = 150000 m", "<= 100000 m"):
+        Alignment([Tangent(6e4), Tangent(6e4), Tangent(3e4)])
+
+
+def test_a_clothoid_turning_too_far_is_named_by_the_curves_parameters():
+    from maglev.guideway import curve
+
+    with named("transition_length = 500 m", "radius = 1 m", "<= 100 rad"):
+        curve(1.0, 500.0, 10.0)
+
+
+def test_curve_switches_and_speeds_are_checked():
+    from maglev.guideway import curve
+
+    with named("direction = 'up'", "one of 'left', 'right'"):
+        curve(800.0, 60.0, 200.0, direction="up")
+    with named("speed = 100000.0", "<= 1000 m/s"):
+        curve(800.0, 60.0, 200.0, speed=1e5)
+
+
+# ---- irregularity: PSDs near zero wavenumber, profile costs -----------------------------------
+@pytest.mark.parametrize(
+    "psd",
+    [
+        maglev.guideway.PowerLawPsd(),
+        maglev.guideway.PowerLawPsd(n=4.0),
+        maglev.guideway.RailPsd(),
+        maglev.guideway.RailPsd(omega_r=0.0),
+    ],
+    ids=repr,
+)
+@pytest.mark.parametrize("w", [1e-300, 5e-324, 1e-100])
+def test_the_psds_that_diverge_at_zero_wavenumber_refuse_instead_of_returning_inf(psd, w):
+    try:
+        value = psd(w)
+    except InvalidParameterError as exc:
+        assert f"wavenumber = {w!r}" in str(exc)
+        assert "diverges" in str(exc)
+    else:
+        assert np.isfinite(value) and value > 0.0
+    with pytest.raises(InvalidParameterError, match="wavenumber"):
+        psd(np.array([1.0, 1e-300]))
+
+
+def test_band_variances_that_overflow_name_the_band():
+    with named("band omega_min = 1e-300", "diverges"):
+        maglev.guideway.PowerLawPsd(n=3.0).variance((1e-300, 1.0))
+    with named("band omega_min = 1e-300", "diverges"):
+        maglev.guideway.RailPsd().variance((1e-300, 1.0))
+
+
+def test_a_profile_too_long_or_too_fine_is_refused_by_its_length_or_spacing():
+    from maglev.guideway import RailPsd, synthesise
+
+    with named("length = 1e+06 m", "spacing = 0.01 m", "< 1e+07"):
+        synthesise(RailPsd(), 1e6, seed=1)
+    with named("length = 5000", "method='ifft'"):
+        synthesise(RailPsd(), 5000.0, seed=1)  # 1e5 cosines × 5e5 points
+    with named("n_components = 1e+08"):
+        synthesise(RailPsd(), 10.0, seed=1, n_components=10**8)
+    short = synthesise(RailPsd(), 10.0, seed=1)
+    with named("spacing = 1e-09 m", "< 1e+07"):
+        short.resampled(1e-9)
+
+
+def test_synthesis_switches_must_be_of_their_type():
+    from maglev.guideway import RailPsd, synthesise
+
+    with named("jitter = 'no'", "bool"):
+        synthesise(RailPsd(), 10.0, seed=1, jitter="no")
+    with named("method = 'fft'", "one of 'cosines', 'ifft'"):
+        synthesise(RailPsd(), 10.0, seed=1, method="fft")
+    with named("s", "real numbers", exc=TypeError):
+        maglev.guideway.Profile(["0", "1", "2", "3"], [0.0, 0.0, 0.0, 0.0])
+
+
+# ---- analysis PSD --------------------------------------------------------------------------
+def test_the_analysis_psd_refuses_non_finite_samples_and_keeps_large_ones_finite():
+    from maglev import analysis
+
+    t = np.arange(1000) * 1e-3
+    x = np.sin(2 * np.pi * 50.0 * t)
+    with named("x: must be finite", "sample 999"):
+        analysis.psd(t, np.r_[x[:-1], np.nan])
+    _, p = analysis.psd(t, x)
+    _, big = analysis.psd(t, x * 1e152)  # x² overflows; the PSD itself does not
+    assert np.all(np.isfinite(big))
+    np.testing.assert_allclose(big, p * 1e304, rtol=1e-9, atol=1e-12 * big.max())
+    with named("x: its PSD overflows"):
+        analysis.psd(t, x * 1e200)

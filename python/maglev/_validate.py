@@ -25,7 +25,12 @@ def show(value) -> str:
         text = str(int(value))
         return text if len(text) <= 24 else f"{text[:6]}…({len(text)} digits)"
     if isinstance(value, numbers.Real):
-        return repr(float(value))
+        v = float(value)
+        text = repr(v)
+        if abs(v) >= 1e6 and "e" not in text and "inf" not in text:
+            short = f"{v:g}"  # 1e+06, not 1000000.0, where that is exact
+            text = short if float(short) == v else text
+        return text
     text = repr(value)
     return text if len(text) <= 80 else text[:77] + "..."
 

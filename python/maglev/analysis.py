@@ -332,7 +332,8 @@ def psd(
     Raises
     ------
     maglev.InvalidParameterError
-        ``t`` not uniformly sampled, fewer than 2 samples, bad window bounds, bad ``nperseg``.
+        ``t`` not uniformly sampled, fewer than 2 samples, bad window bounds, bad ``nperseg``,
+        ``x`` not finite in the window, or a PSD beyond the float range.
     """
     from scipy import signal  # here, not at the top: slow to import
 
@@ -353,9 +354,18 @@ def psd(
             raise InvalidParameterError(
                 f"nperseg = {seg}: must lie in [2, {n}] (the samples in the window)"
             )
+    if not np.all(np.isfinite(xa)):
+        k = int(np.flatnonzero(~np.isfinite(xa.reshape(n, -1)).any(axis=1))[0])
+        raise InvalidParameterError(
+            f"x: must be finite (sample {k} at t = {ta[k]} s is NaN or inf)"
+        )
+    # Where x² would overflow (or underflow), Welch on x / scale, then × scale²: a PSD that
+    # fits the float range comes out finite.
+    peak = float(np.max(np.abs(xa))) if xa.size else 0.0
+    scale = peak if (peak > 1e150 or 0.0 < peak < 1e-150) else 1.0
     try:
         f, p = signal.welch(
-            xa,
+            xa / scale,
             fs=fs,
             window=window,
             nperseg=seg,
@@ -366,6 +376,13 @@ def psd(
         )
     except ValueError as exc:
         raise InvalidParameterError(f"window = {window!r}: {exc}") from exc
+    with np.errstate(over="ignore"):
+        p = p * scale * scale
+    if not np.all(np.isfinite(p)):
+        raise InvalidParameterError(
+            f"x: its PSD overflows the float range (|x| up to {peak:.3g}); express x in a "
+            "larger unit"
+        )
     return f, p
 
 

@@ -38,7 +38,7 @@ import numpy as np
 
 from maglev import _maglev
 from maglev._maglev import InvalidParameterError
-from maglev._validate import finite, non_negative, positive
+from maglev._validate import choice, finite, non_negative, positive
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -49,6 +49,10 @@ DEFAULT_GRAVITY = 9.80665
 MAX_CLOTHOID_TURN = 100.0
 """Largest ``max(|curvature_start|, |curvature_end|) · length`` [rad] of a clothoid (the
 core's bound on the cost of one evaluation; about 16 turns, far beyond any track)."""
+
+MAX_LENGTH = 1.0e5
+"""Longest alignment [m] (100 km): the core keeps a centre-line sample every metre (for
+projecting points that have no track frame), so its cost grows with the length."""
 
 _HALF_PI = 0.5 * math.pi
 
@@ -68,7 +72,7 @@ EVALUATE_COLUMNS = (
 
 # ---- checks ---------------------------------------------------------------------------------
 def _length(name: str, value) -> float:
-    return positive(name, value, "m")
+    return positive(name, value, "m", high=MAX_LENGTH)
 
 
 def _curvature(name: str, value) -> float:
@@ -94,7 +98,7 @@ class Tangent:
     Attributes
     ----------
     length : float
-        Length along the track [m], finite and > 0.
+        Length along the track [m], finite, > 0 and <= 1e5.
     cant : float
         Cant [rad], constant along the section, within (−π/2, π/2); positive raises the
         left side. Default 0.
@@ -119,7 +123,7 @@ class Clothoid:
     Attributes
     ----------
     length : float
-        Length along the track [m], finite and > 0.
+        Length along the track [m], finite, > 0 and <= 1e5.
     curvature_start, curvature_end : float
         Curvature at the start and at the end [1/m], signed (positive turns left), finite;
         ``max(|curvature_start|, |curvature_end|) · length`` must not exceed
@@ -169,7 +173,7 @@ class Arc:
     Attributes
     ----------
     length : float
-        Length along the track [m], finite and > 0.
+        Length along the track [m], finite, > 0 and <= 1e5.
     curvature : float
         Curvature ``±1/R`` [1/m], signed (positive turns left), finite; 0 is a straight line.
     cant : float
@@ -214,7 +218,8 @@ class Alignment:
     Attributes
     ----------
     sections : sequence of Tangent, Clothoid, Arc
-        At least one section, in order along the track (stored as a tuple).
+        At least one section, in order along the track (stored as a tuple); together at
+        most :data:`MAX_LENGTH` = 1e5 m long.
     start_position : 2 floats
         World ``(x, y)`` of ``s = 0`` [m]; default (0, 0).
     start_heading : float
@@ -263,6 +268,12 @@ class Alignment:
             tuple(finite(f"Alignment.start_position[{k}]", v, "m") for k, v in enumerate(position)),
         )
         _set(self, "start_heading", finite("Alignment.start_heading", self.start_heading, "rad"))
+        total = math.fsum(sec.length for sec in sections)
+        if total > MAX_LENGTH:
+            raise InvalidParameterError(
+                f"Alignment.sections: total length = {total:g} m: must be <= {MAX_LENGTH:g} m "
+                "(the core samples the centre line every metre)"
+            )
 
     # pickling (e.g. to worker processes) drops the compiled core object; it is rebuilt lazily
     def __getstate__(self) -> dict:
@@ -508,10 +519,11 @@ def curve(
         (−π/2, π/2). Default None: the balancing cant :func:`balancing_cant` at ``speed``
         if that is given, else 0. Give ``cant`` or ``speed``, not both.
     speed : float or None
-        Design speed [m/s] (≥ 0) for the default cant; default None.
+        Design speed [m/s], within [0, 1e3], for the default cant; default None.
     lead_in, lead_out : float
         Lengths of the straight tangents before and after the curve [m], ≥ 0; default 0
-        (none).
+        (none). The whole curve must be at most :data:`MAX_LENGTH` = 1e5 m long, and each
+        clothoid turn at most :data:`MAX_CLOTHOID_TURN` rad (``transition_length/radius``).
     gravity : float
         Gravitational acceleration [m/s²] for the balancing cant; default 9.80665.
 
@@ -529,8 +541,21 @@ def curve(
         )
     li = non_negative("lead_in", lead_in, "m")
     lo = non_negative("lead_out", lead_out, "m")
-    if direction not in ("left", "right"):
-        raise InvalidParameterError(f"direction = {direction!r}: must be 'left' or 'right'")
+    total = li + 2.0 * lt + la + lo
+    if total > MAX_LENGTH:
+        parts = {"lead_in": li, "transition_length": lt, "arc_length": la, "lead_out": lo}
+        name = max(parts, key=parts.get)
+        raise InvalidParameterError(
+            f"{name} = {parts[name]:g} m: the curve's length lead_in + 2·transition_length + "
+            f"arc_length + lead_out = {total:g} m must be <= {MAX_LENGTH:g} m"
+        )
+    if lt / r > MAX_CLOTHOID_TURN:
+        raise InvalidParameterError(
+            f"transition_length = {lt:g} m: with radius = {r:g} m each clothoid turns "
+            f"{lt / r:g} rad; must be <= {MAX_CLOTHOID_TURN:g} rad (transition_length <= "
+            f"{MAX_CLOTHOID_TURN * r:g} m)"
+        )
+    choice("direction", direction, ("left", "right"))
     kappa = (1.0 if direction == "left" else -1.0) / r
     if cant is not None and speed is not None:
         raise InvalidParameterError(
@@ -540,8 +565,13 @@ def curve(
     if cant is not None:
         phi = _cant("cant", cant)
     elif speed is not None:
-        v = non_negative("speed", speed, "m/s")
-        phi = _cant("cant", balancing_cant(kappa, v, gravity))
+        v = non_negative("speed", speed, "m/s", high=1.0e3)
+        phi = balancing_cant(kappa, v, gravity)
+        if not abs(phi) < _HALF_PI:  # pragma: no cover - v <= 1e3 m/s keeps it below
+            raise InvalidParameterError(
+                f"speed = {v:g} m/s: its balancing cant {phi:g} rad on radius = {r:g} m must be "
+                "within (−π/2, π/2)"
+            )
     else:
         phi = 0.0
     sections: list[Section] = []
@@ -571,6 +601,7 @@ __all__ = [
     "DEFAULT_GRAVITY",
     "EVALUATE_COLUMNS",
     "MAX_CLOTHOID_TURN",
+    "MAX_LENGTH",
     "Alignment",
     "Arc",
     "Clothoid",

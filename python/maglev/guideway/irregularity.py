@@ -36,6 +36,7 @@ import scipy.fft
 import scipy.integrate
 
 from maglev._maglev import InvalidParameterError
+from maglev._validate import choice, finite, flag, refuse
 
 __all__ = [
     "DEFAULT_A",
@@ -85,18 +86,19 @@ _TWO_PI = 2.0 * math.pi
 _UNITS = {"m": 1.0, "mm": 1.0e-3}
 #: Largest (components × points) block evaluated at once by the cosine sum (≈ 32 MB).
 _BLOCK = 4_000_000
+#: Most samples of a synthesised or resampled profile (80 MB of z).
+MAX_PROFILE_POINTS = 10_000_000
+#: Most cosines of a synthesis.
+MAX_COMPONENTS = 10_000_000
+#: Largest components × points of a "cosines" synthesis (about a minute; "ifft" is cheaper).
+MAX_COSINE_WORK = 10_000_000_000
 
 
 # --------------------------------------------------------------------------------------------
 # validation helpers
 # --------------------------------------------------------------------------------------------
 def _real(name: str, value, unit: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise InvalidParameterError(f"{name} = {value!r}: must be a real number [{unit}]")
-    v = float(value)
-    if not math.isfinite(v):
-        raise InvalidParameterError(f"{name} = {v}: must be finite [{unit}]")
-    return v
+    return finite(name, value, unit)
 
 
 def _positive(name: str, value, unit: str) -> float:
@@ -181,6 +183,37 @@ def _out(value: np.ndarray, scalar: bool):
     return float(value) if scalar else value
 
 
+def _finite_variance(lo: float, compute) -> float:
+    """``compute()`` (a band variance [m²]) if finite, else InvalidParameterError naming the
+    band's lower edge (the forms that diverge as Ω → 0 overflow there)."""
+    try:
+        v = float(compute())
+    except (OverflowError, ZeroDivisionError):
+        v = math.inf
+    if not math.isfinite(v):
+        raise InvalidParameterError(
+            f"band omega_min = {lo!r}: must be large enough for a finite variance (this PSD "
+            "diverges as Ω → 0) [rad/m]"
+        )
+    return v
+
+
+def _finite_psd(w: np.ndarray, compute) -> np.ndarray:
+    """``compute()`` (the PSD at wavenumbers ``w``) if finite everywhere, else
+    InvalidParameterError naming the first wavenumber where it overflows: the forms that
+    diverge as Ω → 0 have no finite value below about 1e-77 rad/m."""
+    with np.errstate(all="ignore"):
+        s = np.asarray(compute(), dtype=float)
+    bad = ~np.isfinite(s)
+    if np.any(bad):
+        where = float(np.asarray(w, dtype=float)[np.broadcast_to(bad, np.shape(w))].ravel()[0])
+        raise InvalidParameterError(
+            f"wavenumber = {where!r}: must be large enough for a finite S(Ω) (this PSD "
+            "diverges as Ω → 0) [rad/m]"
+        )
+    return s
+
+
 def _rng(seed) -> np.random.Generator:
     """A Generator from an explicit seed: int >= 0, SeedSequence or Generator (used as is)."""
     if isinstance(seed, np.random.Generator):
@@ -198,6 +231,9 @@ def _rng(seed) -> np.random.Generator:
 # Profile
 # --------------------------------------------------------------------------------------------
 def _frozen_array(name: str, value) -> np.ndarray:
+    raw = np.asarray(value) if not isinstance(value, str) else np.asarray([value])
+    if raw.dtype.kind in "USb":
+        raise refuse(name, value, "real numbers (not strings or bools)", "m", wrong_type=True)
     try:
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -300,6 +336,11 @@ class Profile:
         """The profile on a uniform grid ``s[0] + k·spacing`` (up to ``s[-1]``) by linear
         interpolation, e.g. a measured profile before :meth:`spec`; ``spacing`` [m] > 0."""
         spacing = _positive("spacing", spacing, "m")
+        if self.length / spacing >= MAX_PROFILE_POINTS:
+            raise InvalidParameterError(
+                f"spacing = {spacing:g} m: the resampled profile would have "
+                f"{self.length / spacing:.3g} points; must be < {MAX_PROFILE_POINTS:g}"
+            )
         n = math.floor(self.length / spacing * (1.0 + 1e-12)) + 1
         if n < 4:
             raise InvalidParameterError(
@@ -419,7 +460,7 @@ class PowerLawPsd:
     def __call__(self, wavenumber):
         """``S`` [m²/(rad/m)] at ``wavenumber`` Ω [rad/m] (> 0; scalar or array)."""
         w, scalar = _wavenumber(wavenumber, allow_zero=False)
-        return _out(self.A / w**self.n, scalar)
+        return _out(_finite_psd(w, lambda: self.A / w**self.n), scalar)
 
     def variance(self, band=DEFAULT_BAND) -> float:
         """``∫ S dΩ`` over ``band`` [m²]: ``A (Ω₁¹⁻ⁿ − Ω₂¹⁻ⁿ)/(n − 1)``; ``A ln(Ω₂/Ω₁)`` at
@@ -427,7 +468,9 @@ class PowerLawPsd:
         lo, hi = _band(band)
         if self.n == 1.0:
             return self.A * math.log(hi / lo)
-        return self.A * (lo ** (1.0 - self.n) - hi ** (1.0 - self.n)) / (self.n - 1.0)
+        return _finite_variance(
+            lo, lambda: self.A * (lo ** (1.0 - self.n) - hi ** (1.0 - self.n)) / (self.n - 1.0)
+        )
 
 
 @dataclass(frozen=True)
@@ -493,9 +536,13 @@ class RailPsd:
     def __call__(self, wavenumber):
         """``S`` [m²/(rad/m)] at ``wavenumber`` Ω [rad/m] (> 0; scalar or array)."""
         w, scalar = _wavenumber(wavenumber, allow_zero=False)
-        w2 = w**2
         c2, r2 = self.omega_c**2, self.omega_r**2
-        return _out(self.A * c2 * (w2 + r2) / (w2 * w2 * (w2 + c2)), scalar)
+
+        def value():
+            w2 = w**2
+            return self.A * c2 * (w2 + r2) / (w2 * w2 * (w2 + c2))
+
+        return _out(_finite_psd(w, value), scalar)
 
     def variance(self, band=DEFAULT_BAND) -> float:
         """``∫ S dΩ`` over ``band`` [m²] by partial fractions, with ρ = Ω_r²/Ω_c²:
@@ -504,10 +551,16 @@ class RailPsd:
         lo, hi = _band(band)
         c, r = self.omega_c, self.omega_r
         rho = (r / c) ** 2
-        return self.A * (
-            (1.0 - rho) * (1.0 / lo - 1.0 / hi)
-            + r**2 / 3.0 * (lo**-3 - hi**-3)
-            - (1.0 - rho) / c * (math.atan(hi / c) - math.atan(lo / c))
+        return _finite_variance(
+            lo,
+            lambda: (
+                self.A
+                * (
+                    (1.0 - rho) * (1.0 / lo - 1.0 / hi)
+                    + r**2 / 3.0 * (lo**-3 - hi**-3)
+                    - (1.0 - rho) / c * (math.atan(hi / c) - math.atan(lo / c))
+                )
+            ),
         )
 
 
@@ -698,6 +751,7 @@ def synthesise(
     spacing : float
         Sample spacing [m]; default 0.01. Must resolve the band: ``omega_max ≤ π/spacing``
         (Nyquist); ≥ 10 samples per shortest wavelength are advisable for interpolation.
+        ``length/spacing`` must stay below :data:`MAX_PROFILE_POINTS` = 1e7 points.
     band : (float, float)
         (omega_min, omega_max) [rad/m], 0 < omega_min < omega_max; default (2π/10, 2π/0.1),
         i.e. wavelengths 10 m … 0.1 m.
@@ -706,8 +760,10 @@ def synthesise(
         for bit on every call; a Generator is consumed (the phases φ_k first, then the
         jitter offsets u_k).
     n_components : int or None
-        Number of cosines (≥ 1); default ``max(64, ⌈(Ω_max − Ω_min)·length/π⌉)``, i.e.
-        ΔΩ ≈ π/length, so the line spectrum's repeat length 2π/ΔΩ is twice the profile.
+        Number of cosines (≥ 1, ≤ :data:`MAX_COMPONENTS` = 1e7); default
+        ``max(64, ⌈(Ω_max − Ω_min)·length/π⌉)``, i.e. ΔΩ ≈ π/length, so the line spectrum's
+        repeat length 2π/ΔΩ is twice the profile. With "cosines", components × points must
+        not exceed :data:`MAX_COSINE_WORK` = 1e10 (about a minute).
     method : "cosines" or "ifft"
         "cosines" (default): the sum above, evaluated directly (cost ∝ components × points).
         "ifft": the same sum with Ω_k on the DFT grid ``m·2π/(M·spacing)``, M ≥ number of
@@ -732,17 +788,40 @@ def synthesise(
             f"spacing = {spacing}: must be <= π/omega_max = {math.pi / hi} m to resolve "
             f"band omega_max = {hi} rad/m (Nyquist)"
         )
-    n = math.floor(length / spacing * (1.0 + 1e-12)) + 1
+    points = length / spacing
+    if points >= MAX_PROFILE_POINTS:
+        raise InvalidParameterError(
+            f"length = {length:g} m: with spacing = {spacing:g} m the profile has "
+            f"{points:.3g} points; must be < {MAX_PROFILE_POINTS:g} (a shorter length or a "
+            "coarser spacing)"
+        )
+    n = math.floor(points * (1.0 + 1e-12)) + 1
     if n < 4:
         raise InvalidParameterError(
             f"length = {length}: must cover at least 3 spacings ({3 * spacing} m) "
             "so the profile has >= 4 points"
         )
+    explicit = n_components is not None
     if n_components is None:
         n_components = _default_components((lo, hi), length)
     n_components = _integer("n_components", n_components, 1)
-    if method not in ("cosines", "ifft"):
-        raise InvalidParameterError(f"method = {method!r}: must be 'cosines' or 'ifft'")
+    if n_components > MAX_COMPONENTS:
+        name = "n_components" if explicit else "length"
+        value = n_components if explicit else length
+        raise InvalidParameterError(
+            f"{name} = {value:g}: {n_components} cosines; must be at most {MAX_COMPONENTS:g} "
+            "(give fewer n_components)"
+        )
+    choice("method", method, ("cosines", "ifft"))
+    flag("jitter", jitter)
+    if method == "cosines" and n_components * n > MAX_COSINE_WORK:
+        name = "n_components" if explicit else "length"
+        value = n_components if explicit else length
+        raise InvalidParameterError(
+            f"{name} = {value:g}: {n_components} cosines × {n} points = "
+            f"{float(n_components) * n:.3g}; must be <= {MAX_COSINE_WORK:g} for "
+            "method='cosines' (use method='ifft', fewer n_components or a shorter length)"
+        )
     rng = _rng(seed)
     x = spacing * np.arange(n, dtype=float)
 
