@@ -26,6 +26,7 @@ from maglev.scenarios import conveyor_liftoff, conveyor_running
 from maglev.scenarios.conveyor import liftoff_model
 
 LIFTOFF = {"t_end": 2.0, "t_up": (0.2, 0.5), "t_down": (1.6, 1.8)}
+DT = 5e-4  # s: within the core's RK4 step check for every case (StepSizeWarning)
 MAGNET_CHANNELS = (
     "t",
     "gap",
@@ -45,11 +46,11 @@ MAGNET_CHANNELS = (
 
 def run(case: str) -> maglev.Result:
     if case == "liftoff":
-        return conveyor_liftoff(**LIFTOFF)
+        return conveyor_liftoff(dt=DT, **LIFTOFF)
     if case == "running":
-        return conveyor_running(t_end=0.1, irregularity_seed=7)
+        return conveyor_running(t_end=0.1, irregularity_seed=7, dt=DT)
     if case == "secondary":
-        return conveyor_liftoff(secondary_stiffness=25e3, dt=5e-4, **LIFTOFF)
+        return conveyor_liftoff(secondary_stiffness=25e3, dt=DT, **LIFTOFF)
     raise AssertionError(case)
 
 
@@ -136,6 +137,27 @@ def test_the_cases_cover_every_kind_of_channel(case):
         assert type(r.meta["profiles"]["left"]).__name__ == "Profile"
     else:
         assert len(r.events) >= 8 and r.stop_force.shape[1] >= 4
+
+
+def test_status_diagnostics_and_warnings_round_trip(tmp_path):
+    from maglev.result import RunStatus
+
+    r = run("liftoff")
+    assert r.status.completed and r.status.time == LIFTOFF["t_end"]
+    assert r.diagnostics["max_penetration"].shape == (len(r.stop_names),)
+    assert r.diagnostics["never_lifted"].dtype == bool
+    back = load(save_result(r, tmp_path / "run.nc"))
+    assert back.status == r.status
+    assert_same(r.diagnostics, back.diagnostics, "diagnostics")
+    # a run that stopped early, with warnings: kept as they are
+    r.status = RunStatus("unstable", 0.75, "integrator", "state past a divergence bound Ω")
+    r.warnings = ["SaturationWarning: front_left saturated 40 % of its on-time", ""]
+    back = load(save_result(r, tmp_path / "stopped.nc"))
+    assert back.status == r.status and not back.status.completed
+    assert back.warnings == r.warnings
+    assert back.summary() == r.summary() and "STOPPED EARLY" in back.summary()
+    ds = xr.load_dataset(tmp_path / "stopped.nc", engine="h5netcdf")
+    assert (ds.attrs["status_kind"], ds.attrs["status_time"]) == ("unstable", 0.75)
 
 
 def test_file_layout_is_readable_without_maglev(tmp_path):
@@ -301,7 +323,7 @@ def test_a_saved_run_reproduces(tmp_path):
 
 
 def raw_without_wall_time(model: Model) -> dict:
-    raw = model.simulate(t_end=0.05, dt=1e-3, output_dt=1e-3)
+    raw = model.simulate(t_end=0.05, dt=DT, output_dt=1e-3)
     raw.pop("wall_time")
     return raw
 
@@ -316,10 +338,10 @@ def test_models_pickle_by_their_description():
 
 def test_models_go_to_worker_processes():
     model, *_ = liftoff_model(t_up=(0.01, 0.02), t_down=(0.03, 0.04), t_end=0.05)
-    here = maglev.simulate(model, t_end=0.05)
+    here = maglev.simulate(model, t_end=0.05, dt=DT)
     context = multiprocessing.get_context("spawn")  # a fresh interpreter: nothing inherited
     with concurrent.futures.ProcessPoolExecutor(max_workers=2, mp_context=context) as pool:
-        futures = [pool.submit(maglev.simulate, model, t_end=0.05) for _ in range(2)]
+        futures = [pool.submit(maglev.simulate, model, t_end=0.05, dt=DT) for _ in range(2)]
         results = [f.result(timeout=300) for f in futures]
     for there in results:
         for key in MAGNET_CHANNELS:

@@ -48,6 +48,8 @@ _BODY_LAST_DIM = {"quaternion": "component", "euler": "angle"}
 _AXES = ("x", "y", "z")
 _QUAT = ("w", "x", "y", "z")
 _ANGLES = ("roll", "pitch", "yaw")
+#: Fields of :class:`maglev.result.RunStatus`, in the order of the core's raw status tuple.
+_STATUS_FIELDS = ("kind", "time", "element", "message")
 _COMPRESS = {"zlib": True, "complevel": 4, "shuffle": True}
 _EXTRA_UNITS = {
     "element_force": ("N", "world force of each force element on its marker i"),
@@ -419,12 +421,9 @@ def _dataset(result: Any, model: Any = None):
     }
     status = getattr(result, "status", None)
     if status is not None:
-        status_enc = _Encoder("status")
-        ds_attrs["status_json"] = _dumps(status_enc.encode(status, []))
-        arrays.update(status_enc.arrays)
-        for field in ("kind", "time", "element", "message"):
-            if hasattr(status, field):
-                ds_attrs[f"status_{field}"] = getattr(status, field)
+        fields = {f: getattr(status, f) for f in _STATUS_FIELDS}
+        ds_attrs["status_json"] = _dumps(_Encoder("status").encode(fields, []))
+        ds_attrs.update({f"status_{k}": v for k, v in fields.items()})
     diagnostics = getattr(result, "diagnostics", None)
     if diagnostics is not None:
         diag_enc = _Encoder("diagnostics")
@@ -533,15 +532,6 @@ def _names(ds, dim: str) -> list[str]:
     return [str(x) for x in ds[dim].values] if dim in ds.coords else []
 
 
-def _restore(result: Any, name: str, value: Any) -> None:
-    """Sets a status/diagnostics/warnings value on a loaded result, whichever way the Result
-    class keeps it (a plain attribute or a private one behind a read-only property)."""
-    try:
-        setattr(result, name, value)
-    except AttributeError:
-        object.__setattr__(result, f"_{name}", value)
-
-
 def load(path: str | os.PathLike):
     """See :func:`maglev.io.load`."""
     from maglev.result import Result
@@ -567,6 +557,17 @@ def load(path: str | os.PathLike):
     raw["n_steps"] = int(ds.attrs["n_steps"])
     raw["n_rejected"] = int(ds.attrs["n_rejected"])
     raw["wall_time"] = float(ds.attrs["wall_time"])
+    # Status, diagnostics and warnings go through from_raw like the core's, so that they are
+    # built the same way (RunStatus, read-only diagnostic arrays).
+    if "status_json" in ds.attrs:
+        status = _decode(json.loads(ds.attrs["status_json"]), {})
+        raw["status"] = tuple(status[f] for f in _STATUS_FIELDS)
+    if "diagnostics_json" in ds.attrs:
+        raw["diagnostics"] = _decode(
+            json.loads(ds.attrs["diagnostics_json"]), _variables(ds, "diagnostics")
+        )
+    if "warnings" in ds:
+        raw["warnings"] = [str(w) for w in ds["warnings"].values]
     meta = _decode(json.loads(str(ds["meta_json"].values.item())), _variables(ds, "meta"))
     result = Result.from_raw(
         raw,
@@ -577,16 +578,6 @@ def load(path: str | os.PathLike):
         element_names=_names(ds, "element"),
         state_names=_names(ds, "state_entry") if int(ds.attrs["state_names_given"]) else None,
     )
-    if "status_json" in ds.attrs:
-        status = _decode(json.loads(ds.attrs["status_json"]), _variables(ds, "status"))
-        _restore(result, "status", status)
-    if "diagnostics_json" in ds.attrs:
-        diagnostics = _decode(
-            json.loads(ds.attrs["diagnostics_json"]), _variables(ds, "diagnostics")
-        )
-        _restore(result, "diagnostics", diagnostics)
-    if "warnings" in ds:
-        _restore(result, "warnings", [str(w) for w in ds["warnings"].values])
     return result
 
 
