@@ -26,7 +26,8 @@ from maglev.scenarios import conveyor_liftoff, conveyor_running
 from maglev.scenarios.conveyor import liftoff_model
 
 LIFTOFF = {"t_end": 2.0, "t_up": (0.2, 0.5), "t_down": (1.6, 1.8)}
-DT = 5e-4  # s: within the core's RK4 step check for every case (StepSizeWarning)
+DT = 5e-4  # s: within the core's RK4 step check (StepSizeWarning) of the rigid conveyor
+DT_SECONDARY = 2.5e-4  # s: the same for the stiffer modes of the secondary suspension
 MAGNET_CHANNELS = (
     "t",
     "gap",
@@ -50,7 +51,7 @@ def run(case: str) -> maglev.Result:
     if case == "running":
         return conveyor_running(t_end=0.1, irregularity_seed=7, dt=DT)
     if case == "secondary":
-        return conveyor_liftoff(secondary_stiffness=25e3, dt=DT, **LIFTOFF)
+        return conveyor_liftoff(secondary_stiffness=25e3, dt=DT_SECONDARY, **LIFTOFF)
     raise AssertionError(case)
 
 
@@ -225,6 +226,9 @@ def test_meta_that_is_not_plain_data_is_refused_naming_it(tmp_path):
     r = run("liftoff")
     r.meta["design"] = dict(r.meta["design"], widget=object())
     with pytest.raises(InvalidParameterError, match=r"meta\['design'\]\['widget'\] = <object"):
+        save_result(r, tmp_path / "bad.nc")
+    r.meta["design"] = {"masked": np.ma.masked_array([1.0, 2.0], mask=[False, True])}
+    with pytest.raises(InvalidParameterError, match=r"meta\['design'\]\['masked'\].*MaskedArray"):
         save_result(r, tmp_path / "bad.nc")
     assert list(tmp_path.iterdir()) == []  # nothing written, not even a partial file
 

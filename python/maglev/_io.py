@@ -93,7 +93,7 @@ class _Encoder:
     def encode(self, value: Any, path: list[str]) -> Any:
         if value is None or type(value) in (bool, str):
             return value
-        if isinstance(value, np.ndarray):
+        if type(value) is np.ndarray:  # not subclasses (a masked array would lose its mask)
             return self._array(value, path)
         if isinstance(value, np.generic):
             return {
@@ -140,7 +140,7 @@ class _Encoder:
                 },
             }
         where = "".join(f"[{p!r}]" for p in path)
-        text = repr(value)
+        text = " ".join(repr(value).split())
         text = text if len(text) <= 80 else text[:77] + "..."
         raise InvalidParameterError(
             f"{self.prefix}{where} = {text}: must be plain data to be saved (None, bool, int, "
