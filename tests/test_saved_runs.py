@@ -298,6 +298,26 @@ def test_the_model_from_a_builder_is_kept_and_rebuilds(tmp_path):
         load_model(tmp_path / "bare.nc")
 
 
+def test_a_spec_the_result_or_its_meta_carries_is_kept(tmp_path):
+    model, _, builder = liftoff_model(t_up=LIFTOFF["t_up"], t_down=LIFTOFF["t_down"], t_end=2.0)
+    r = run("liftoff")
+    r.model_spec = model.spec
+    back = load(save_result(r, tmp_path / "own.nc"))
+    assert back.model_spec == model.spec and load_spec(tmp_path / "own.nc") == model.spec
+    r = run("liftoff")
+    r.meta["model"] = model
+    path = save_result(r, tmp_path / "meta.nc")
+    assert load_spec(path) == model.spec
+    back = load(path)
+    assert isinstance(back.meta["model"], Model) and back.meta["model"].spec == model.spec
+    assert not hasattr(back, "model_spec")
+    del r.meta["model"]
+    r.meta["model_spec"] = builder.to_json()
+    path = save_result(r, tmp_path / "meta_spec.nc")
+    assert load_spec(path) == builder.to_json()
+    assert "meta_model_spec" not in xr.load_dataset(path, engine="h5netcdf").attrs
+
+
 def test_a_model_of_another_run_is_refused(tmp_path):
     model, *_ = liftoff_model(t_up=LIFTOFF["t_up"], t_down=LIFTOFF["t_down"], t_end=2.0)
     other = run("liftoff")

@@ -274,7 +274,7 @@ def _scalar_attrs(obj: Mapping[str, Any], prefix: str, out: dict[str, Any]) -> N
     """Readable copies of the scalar entries of ``meta`` (nested dicts flattened with dots)."""
     for k, v in obj.items():
         name = f"{prefix}{k}"
-        if type(k) is not str:
+        if type(k) is not str or name == "meta_model_spec":  # the spec is the model_spec variable
             continue
         if isinstance(v, bool | np.bool_):
             out[name] = np.int8(v)
@@ -390,8 +390,11 @@ def _dataset(result: Any, model: Any = None):
     arrays = dict(meta_enc.arrays)
 
     spec = None
+    own_spec = getattr(result, "model_spec", None)  # a Result that carries its model's spec
     if model is not None:
         spec = _spec_of(model)
+    elif isinstance(own_spec, str):
+        spec = own_spec
     elif isinstance(result.meta.get("model"), Model):
         spec = _model_spec(result.meta["model"])
     elif isinstance(result.meta.get("model_spec"), str):
@@ -418,6 +421,7 @@ def _dataset(result: Any, model: Any = None):
         "frames": "world frame: x along the track, y to the left, z up",
         "state_names_given": np.int8(len(result.state_names) == result.state.shape[1]),
         "has_model_spec": np.int8(spec is not None),
+        "result_model_spec": np.int8(isinstance(own_spec, str)),
     }
     status = getattr(result, "status", None)
     if status is not None:
@@ -578,6 +582,8 @@ def load(path: str | os.PathLike):
         element_names=_names(ds, "element"),
         state_names=_names(ds, "state_entry") if int(ds.attrs["state_names_given"]) else None,
     )
+    if int(ds.attrs.get("result_model_spec", 0)):
+        result.model_spec = str(ds["model_spec"].values.item())
     return result
 
 

@@ -85,8 +85,9 @@ def save_result(result: Result, path: str | os.PathLike, model: Any = None) -> P
         failed save leaves no partial file.
     model : maglev.Model, maglev.ModelBuilder or str, optional
         The model of the run (or its JSON description), kept so that the run can be
-        reproduced (:func:`load_model`). Default None: ``meta["model"]`` (a Model) or
-        ``meta["model_spec"]`` (a str) if the run's meta has one, else no model.
+        reproduced (:func:`load_model`). Default None: ``result.model_spec`` (a str) if the
+        result carries one, else ``meta["model"]`` (a Model) or ``meta["model_spec"]`` (a
+        str) if the run's meta has one, else no model.
 
     Returns
     -------
