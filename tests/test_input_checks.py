@@ -299,7 +299,7 @@ def test_conveyor_segments_per_magnet_are_bounded_before_allocating(n):
         ({"mass": 10**400}, ("mass = ", "must be finite")),
         ({"gap_nominal": 1e-300, "gap_stuck": 1e-301}, ("gap_nominal = 1e-300", ">= 1e-06 m")),
         ({"lqr_q": (4e6, float("nan"))}, ("lqr_q[1] = nan",)),
-        ({"lqr_q": 4e6}, ("lqr_q = 4e+06", "2 weights")),
+        ({"lqr_q": 4e6}, ("lqr_q = 4000000.0", "2 weights")),
         ({"force_law": "EMPM"}, ("force_law = 'EMPM'", "one of")),
         ({"sample_delay": "no", "sample_period": 1e-3}, ("sample_delay = 'no'", "bool")),
     ],
@@ -400,7 +400,7 @@ def test_the_sweep_checks_its_arguments_by_name():
 def test_the_sweeps_rigid_row_does_not_flag_the_suspensions_parameters():
     """The rigid row ignores damping_ratio and magnet_mass legitimately: not flagged."""
     sweep = maglev.scenarios.secondary_stiffness_sweep(
-        [30e3], damping_ratio=0.5, magnet_mass=25.0, window=(0.2, 0.4), dt=5e-4, **SHORT
+        [30e3], damping_ratio=0.5, magnet_mass=25.0, window=(0.2, 0.4), dt=2e-4, **SHORT
     )
     assert list(sweep.table["label"]) == ["rigid", "30 kN/m"]
     assert sweep.cases[1].result.meta["design"]["magnet_mass"] == 25.0
@@ -422,7 +422,7 @@ def test_a_curve_too_long_is_refused_by_the_users_length_before_any_evaluation()
 def test_an_alignment_too_long_is_refused_by_name():
     from maglev.guideway import Alignment, Tangent
 
-    with named("Tangent.length = 1e+06", "<= 100000 m"):
+    with named("Tangent.length = 1000000.0", "<= 100000 m"):
         Tangent(1e6)
     with named("Alignment.sections", "total length = 150000 m", "<= 100000 m"):
         Alignment([Tangent(6e4), Tangent(6e4), Tangent(3e4)])
@@ -514,3 +514,32 @@ def test_the_analysis_psd_refuses_non_finite_samples_and_keeps_large_ones_finite
     np.testing.assert_allclose(big, p * 1e304, rtol=1e-9, atol=1e-12 * big.max())
     with named("x: its PSD overflows"):
         analysis.psd(t, x * 1e200)
+
+
+@pytest.mark.parametrize(
+    ("override", "fragments"),
+    [
+        ({"stop_stiffness": 1e-300}, ("stop_stiffness = 1e-300 N/m", "must be >= 686.5 N/m")),
+        (
+            {"secondary_stiffness": 3e4, "guide_stop_stiffness": 1e-300},
+            ("guide_stop_stiffness = 1e-300 N/m", "must be >= 686.5 N/m"),
+        ),
+        ({"mass": 1e12, "stop_stiffness": 1e-300}, ("mass = 1000000000000.0",)),
+    ],
+)
+def test_stops_too_soft_for_the_weight_are_named_not_an_internal_position(override, fragments):
+    """Was "FreeJoint.position[2] = -6.86e+302" (the resting height), and for mass 1e12
+    "Failed to converge after 100 iterations" (SciPy's root finder)."""
+    with named(*fragments):
+        maglev.scenarios.ConveyorDesign(**override).resting_height()
+
+
+def test_lqr_weights_without_a_solution_are_named_by_the_weights():
+    with named("lqr_q = (1e+20, 1e+20), lqr_r = 1e-12", "no PD gains"):
+        maglev.scenarios.ConveyorDesign(lqr_q=(1e20, 1e20), lqr_r=1e-12).gains  # noqa: B018
+
+
+def test_an_ignored_parameter_of_a_run_is_kept_in_the_results_warnings():
+    with ignored("secondary_damping_ratio = 0.5", "ignored"):
+        r = maglev.scenarios.conveyor_liftoff(secondary_damping_ratio=0.5, **SHORT)
+    assert any("secondary_damping_ratio = 0.5: ignored" in w for w in r.warnings)

@@ -17,20 +17,16 @@ from maglev._maglev import InvalidParameterError
 
 
 def show(value) -> str:
-    """``value`` as it appears in a message: floats by ``repr`` (``nan``, ``1e+20``), ints
-    as digits (a huge one shortened), anything else by ``repr``."""
+    """``value`` as it appears in a message (as the core writes it): floats by ``repr``
+    (``nan``, ``0.003``, ``1e+20``), ints as digits (a huge one shortened), anything else by
+    ``repr``."""
     if isinstance(value, bool):
         return repr(value)
     if isinstance(value, numbers.Integral):
         text = str(int(value))
         return text if len(text) <= 24 else f"{text[:6]}…({len(text)} digits)"
     if isinstance(value, numbers.Real):
-        v = float(value)
-        text = repr(v)
-        if abs(v) >= 1e6 and "e" not in text and "inf" not in text:
-            short = f"{v:g}"  # 1e+06, not 1000000.0, where that is exact
-            text = short if float(short) == v else text
-        return text
+        return repr(float(value))
     text = repr(value)
     return text if len(text) <= 80 else text[:77] + "..."
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import os
+import warnings
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from functools import cached_property
@@ -96,6 +97,10 @@ BODY_SIZE = (1.2, 1.0, 0.3)
 
 MIN_GAP = 1.0e-6
 """Smallest gap of the design [m] (1 µm)."""
+
+MAX_SINK = 1.0
+"""Largest static sink [m] of a landing or guide stop under the weight it carries (a softer
+stop is refused by its stiffness)."""
 
 MAX_SPRING_DEFLECTION = 1.0
 """Largest static deflection [m] of a guide spring under the car body (a softer spring is
@@ -269,13 +274,14 @@ class ConveyorDesign:
     Every field is checked, whatever the configuration uses, and refused by name when it is
     not a real number (strings are not converted; flags are bools), not finite or outside
     its range: ``mass`` (0, 1e7] kg; gaps [1e-6, 1] m with gap_stuck < gap_nominal <
-    gap_landing; ``n_segments`` [1, 1000]; ``pole_length`` and ``magnet_size`` (0, 10] m;
-    ``current_limit`` (0, 1e5] A; ``driver_cutoff`` (0, 1e7] rad/s; LQR state weights
-    [0, 1e20], input weights (0, 1e12]; ``coil_resistance`` (0, 1e6] Ω; ``supply_voltage``
-    (0, 1e6] V; ``sensor_noise``, ``gap_quantum`` [0, 1] m; stiffnesses (0, 1e12] N/m (a
-    guide spring's static deflection at most 1 m); dampings [0, 1e10] N·s/m;
+    gap_landing; ``n_segments`` [1, 1000]; ``pole_length`` and ``magnet_size`` [1e-3, 10]
+    m; ``current_limit`` [1e-3, 1e5] A; ``driver_cutoff`` [1, 1e7] rad/s; LQR state weights
+    [0, 1e20], input weights [1e-12, 1e12]; ``coil_resistance`` [1e-6, 1e6] Ω;
+    ``supply_voltage`` [1e-3, 1e6] V; ``sensor_noise``, ``gap_quantum`` [0, 1] m;
+    stiffnesses (0, 1e12] N/m, and stiff enough that a guide spring deflects, and a stop
+    sinks, at most 1 m under its load; dampings [0, 1e10] N·s/m;
     ``secondary_damping_ratio`` [0, 10]; ``magnet_mass`` (0, 1e7] kg with 4·magnet_mass <
-    mass; ``guide_travel`` (0, 1] m. A parameter the configuration ignores, set to other
+    mass; ``guide_travel`` [1e-6, 1] m. A parameter the configuration ignores, set to other
     than its default (``secondary_damping_ratio`` or ``magnet_mass`` without
     ``secondary_stiffness``; ``coil_resistance`` with ``coil="current"``; ``force_table``
     unless ``force_law="table"``; ``law`` with it; ``lqr_q`` under voltage state feedback),
@@ -412,11 +418,11 @@ class ConveyorDesign:
         for name in ("gap_nominal", "gap_landing", "gap_stuck"):
             bounded(name, getattr(self, name), "m", MIN_GAP, MAX_GAP)
         count("n_segments", self.n_segments, 1, MAX_SEGMENTS)
-        positive("pole_length", self.pole_length, "m", high=MAX_POLE_LENGTH)
-        positive("current_limit", self.current_limit, "A", high=MAX_CURRENT)
-        positive("driver_cutoff", self.driver_cutoff, "rad/s", high=1.0e7)
+        bounded("pole_length", self.pole_length, "m", 1.0e-3, MAX_POLE_LENGTH)
+        bounded("current_limit", self.current_limit, "A", 1.0e-3, MAX_CURRENT)
+        bounded("driver_cutoff", self.driver_cutoff, "rad/s", 1.0, 1.0e7)
         _weights("lqr_q", self.lqr_q, 2, ("1/m²", "s²/m²"))
-        positive("lqr_r", self.lqr_r, "1/A²", high=1.0e12)
+        bounded("lqr_r", self.lqr_r, "1/A²", 1.0e-12, 1.0e12)
         choice("force_law", self.force_law, ("empm", "linear", "table"))
         if not isinstance(self.force_table, ForceTable | str | os.PathLike):
             raise TypeError(
@@ -426,10 +432,10 @@ class ConveyorDesign:
         if not isinstance(self.law, EmPmLaw):
             raise TypeError(f"law = {self.law!r}: must be a maglev.EmPmLaw")
         choice("coil", self.coil, ("current", "voltage"))
-        positive("coil_resistance", self.coil_resistance, "Ω", high=1.0e6)
-        positive("supply_voltage", self.supply_voltage, "V", high=1.0e6)
+        bounded("coil_resistance", self.coil_resistance, "Ω", 1.0e-6, 1.0e6)
+        bounded("supply_voltage", self.supply_voltage, "V", 1.0e-3, 1.0e6)
         _weights("lqr_q_voltage", self.lqr_q_voltage, 3, ("1/m²", "s²/m²", "1/A²"))
-        positive("lqr_r_voltage", self.lqr_r_voltage, "1/V²", high=1.0e12)
+        bounded("lqr_r_voltage", self.lqr_r_voltage, "1/V²", 1.0e-12, 1.0e12)
         choice("voltage_control", self.voltage_control, ("state_feedback", "pd"))
         if self.sample_period is not None:
             positive("sample_period", self.sample_period, "s")
@@ -453,8 +459,8 @@ class ConveyorDesign:
                 f"magnet_size = {self.magnet_size!r}: must be 3 lengths (length, width, height) [m]"
             )
         for k, x in enumerate(size):
-            positive(f"magnet_size[{k}]", x, "m", high=MAX_POLE_LENGTH)
-        positive("guide_travel", self.guide_travel, "m", high=MAX_GAP)
+            bounded(f"magnet_size[{k}]", x, "m", 1.0e-3, MAX_POLE_LENGTH)
+        bounded("guide_travel", self.guide_travel, "m", MIN_GAP, MAX_GAP)
         positive("guide_stop_stiffness", self.guide_stop_stiffness, "N/m", high=MAX_STIFFNESS)
         non_negative("guide_stop_damping", self.guide_stop_damping, "N·s/m", high=MAX_DAMPING)
         choice("gap_sensor", self.gap_sensor, ("magnet", "car_body"))
@@ -465,7 +471,13 @@ class ConveyorDesign:
                 f"gaps: must satisfy 0 < gap_stuck ({self.gap_stuck} m) < gap_nominal "
                 f"({self.gap_nominal} m) < gap_landing ({self.gap_landing} m)"
             )
+        self._check_sink("stop_stiffness", self.stop_stiffness, self.corner_mass)
         if self.secondary_stiffness is not None:
+            self._check_sink(
+                "guide_stop_stiffness",
+                self.guide_stop_stiffness,
+                self.corner_mass,
+            )
             if 4.0 * self.magnet_mass >= self.mass:
                 raise InvalidParameterError(
                     f"magnet_mass = {self.magnet_mass} kg: four magnets must weigh less than "
@@ -499,6 +511,16 @@ class ConveyorDesign:
         self._flag_ignored()
         if self.force_law == "table" and not isinstance(self.force_table, ForceTable):
             self.table  # noqa: B018 - loads it, naming a bad name or path
+
+    def _check_sink(self, name: str, stiffness: float, mass: float) -> None:
+        """A stop must carry ``mass`` [kg] (its share of the weight) within MAX_SINK, else
+        InvalidParameterError naming ``name`` and the least stiffness."""
+        sink = mass * GRAVITY / stiffness
+        if sink > MAX_SINK:
+            raise InvalidParameterError(
+                f"{name} = {stiffness} N/m: must be >= {mass * GRAVITY / MAX_SINK:.4g} N/m (the "
+                f"stops would sink {sink:.3g} m under {mass:g} kg, more than {MAX_SINK} m)"
+            )
 
     def _flag_ignored(self) -> None:
         """Warns about (or refuses) the set parameters the configuration ignores."""
@@ -588,7 +610,13 @@ class ConveyorDesign:
         """PD gains by LQR on the per-corner linearised model at the nominal gap."""
         _, k_c, k_i = self.magnet_law().gains(self.equilibrium_current, self.gap_nominal)
         self._check_authority(k_i)
-        return pd_gains_lqr(self.corner_mass, k_c, k_i, q=self.lqr_q, r=self.lqr_r)
+        try:
+            return pd_gains_lqr(self.corner_mass, k_c, k_i, q=self.lqr_q, r=self.lqr_r)
+        except InvalidParameterError as exc:
+            raise InvalidParameterError(
+                f"lqr_q = {show(self.lqr_q)}, lqr_r = {show(self.lqr_r)}: no PD gains for "
+                f"these weights ({exc})"
+            ) from None
 
     def _check_authority(self, k_i: float) -> None:
         """The magnets must have a current gain at the trim (a controller acts through it),
@@ -613,16 +641,22 @@ class ConveyorDesign:
             )
         e = law.evaluate(self.equilibrium_current, self.gap_nominal)
         self._check_authority(float(e.lift_d_current))
-        return voltage_gains_lqr(
-            self.corner_mass,
-            float(-e.lift_d_gap),
-            float(e.lift_d_current),
-            float(e.flux_linkage_d_current),
-            self.coil_resistance,
-            flux_d_gap=float(e.flux_linkage_d_gap),
-            q=self.lqr_q_voltage,
-            r=self.lqr_r_voltage,
-        )
+        try:
+            return voltage_gains_lqr(
+                self.corner_mass,
+                float(-e.lift_d_gap),
+                float(e.lift_d_current),
+                float(e.flux_linkage_d_current),
+                self.coil_resistance,
+                flux_d_gap=float(e.flux_linkage_d_gap),
+                q=self.lqr_q_voltage,
+                r=self.lqr_r_voltage,
+            )
+        except InvalidParameterError as exc:
+            raise InvalidParameterError(
+                f"lqr_q_voltage = {show(self.lqr_q_voltage)}, lqr_r_voltage = "
+                f"{show(self.lqr_r_voltage)}: no state-feedback gains for these weights ({exc})"
+            ) from None
 
     @property
     def current_loop_gain(self) -> float | None:
@@ -932,7 +966,11 @@ def conveyor_liftoff(
             f"output_rate, method, rtol, atol, t_up, t_down, {allowed}"
         )
     t_up, t_down, t_end = check_schedule(t_up, t_down, t_end)
-    conveyor = ConveyorDesign(**design)  # type: ignore[arg-type]
+    with warnings.catch_warnings(record=True) as caught:  # e.g. an ignored parameter
+        warnings.simplefilter("always")
+        conveyor = ConveyorDesign(**design)  # type: ignore[arg-type]
+    for w in caught:  # issued again under the caller's filters, and kept in the result
+        warnings.warn(w.message, w.category, stacklevel=2)
     model, reference, _ = liftoff_model(conveyor, t_up=t_up, t_down=t_down, t_end=t_end)
     meta = {
         "scenario": "conveyor_liftoff",
@@ -943,7 +981,7 @@ def conveyor_liftoff(
         "summary_window": (t_up[1] + 1.0, t_down[0]),
         "title": f"Conveyor lift-off, {conveyor.mass:g} kg",
     }
-    return simulate(
+    result = simulate(
         model,
         t_end=t_end,
         dt=dt,
@@ -953,3 +991,6 @@ def conveyor_liftoff(
         atol=atol,
         meta=meta,
     )
+    if caught and isinstance(getattr(result, "warnings", None), list):
+        result.warnings = [*(str(w.message) for w in caught), *result.warnings]
+    return result

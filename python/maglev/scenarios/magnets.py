@@ -11,6 +11,7 @@ and voltage along the runs, and the supply limit.
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
@@ -24,6 +25,7 @@ from maglev.fitting import EmPmFit, fit_empm
 from maglev.result import Result
 from maglev.scenarios.conveyor import GRAVITY, ConveyorDesign, conveyor_liftoff
 from maglev.tables import ForceTable
+from maglev.warnings import IgnoredParameterWarning
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -673,10 +675,15 @@ def magnet_model_study(
     window = window or (t_up[1] + 1.0, t_down[0])
     cases = []
     for law, coil in variants:
-        design = ConveyorDesign(**over, force_law=law, coil=coil, force_table=table)
-        result = conveyor_liftoff(
-            t_up=t_up, t_down=t_down, **liftoff, force_law=law, coil=coil, force_table=table
-        )
+        # The variants share one coil and one table: a current-driver variant still reads the
+        # coil's resistance and supply (for the voltage it would need), an analytic one the
+        # table (for the fit), so the scenario's "ignored parameter" warning does not apply.
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", IgnoredParameterWarning)
+            design = ConveyorDesign(**over, force_law=law, coil=coil, force_table=table)
+            result = conveyor_liftoff(
+                t_up=t_up, t_down=t_down, **liftoff, force_law=law, coil=coil, force_table=table
+            )
         if design.magnet_law().has_flux:
             u_req, emf = required_voltage(design.magnet_law(), result, design.coil_resistance)
         else:  # a table without flux linkage: no inductance, no voltage to speak of
