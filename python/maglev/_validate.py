@@ -223,13 +223,12 @@ def finite_array(
     if high is not None:
         bad |= (a >= high) if high_open else (a > high)
     if np.any(bad):
-        lo = "-inf" if low is None else f"{low:g}"
-        hi = "inf" if high is None else f"{high:g}"
-        left = "(" if low_open or low is None else "["
-        right = ")" if high_open or high is None else "]"
-        rng = f"{left}{lo}, {hi}{right}"
-        first = a[bad].flat[0]
-        raise InvalidParameterError(f"{name} = {first:g} {unit}: must be within {rng} {unit}")
+        k = int(np.flatnonzero(bad.ravel())[0])
+        where = (
+            f"[{', '.join(str(int(i)) for i in np.unravel_index(k, a.shape))}]" if a.ndim else ""
+        )
+        allowed = _range_text(low, high, low_open, high_open, unit)
+        raise refuse(f"{name}{where}", float(a.ravel()[k]), allowed)
     return a
 
 
