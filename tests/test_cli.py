@@ -459,7 +459,10 @@ def test_a_study_saves_one_file_per_case(capsys, tmp_path):
     assert (tmp_path / "study.csv").read_text().startswith("label,")
 
 
-@pytest.mark.skipif(not hasattr(Result, "status"), reason="Result.status not there yet")
+@pytest.mark.skipif(
+    not hasattr(Result.from_raw(fake_raw(), MAGNETS, ["car_body"], {}), "status"),
+    reason="Result.status not there yet",
+)
 def test_json_status_of_a_real_run(capsys):
     code, out, _ = run_cli(capsys, ["liftoff", "--t-end", "8.5", "--json"])
     assert code == 0

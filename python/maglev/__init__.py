@@ -70,6 +70,7 @@ _NAMES: dict[str, tuple[str, ...]] = {
     "maglev.result": ("Event", "Result"),
     "maglev.simulation": ("simulate",),
     "maglev.tables": ("ForceTable",),
+    "maglev.warnings": ("MaglevWarning",),
 }
 """Where each public name lives: ``{module: names}``; add a name here to export it."""
 
@@ -96,6 +97,7 @@ __all__ = [
     "LinearLaw",
     "LinearModel",
     "MaglevError",
+    "MaglevWarning",
     "Magnet",
     "Marker",
     "Model",
@@ -205,3 +207,4 @@ if TYPE_CHECKING:  # the eager imports, for type checkers and IDEs
     from maglev.result import Event, Result
     from maglev.simulation import simulate
     from maglev.tables import ForceTable
+    from maglev.warnings import MaglevWarning
