@@ -709,6 +709,18 @@ def _version() -> str:
         return "unknown (not installed)"
 
 
+class _VersionAction(argparse.Action):
+    """``--version``: print the installed version (looked up only when asked) and exit."""
+
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, **kwargs):
+        kwargs.setdefault("help", "show the installed version and exit")
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        print(f"maglev {_version()}")
+        parser.exit()
+
+
 def _command_of(argv: Sequence[str]) -> str | None:
     """The subcommand named in ``argv`` (its first word that is not an option), if any."""
     for word in argv:
@@ -726,7 +738,7 @@ def _parser(command: str | None = None) -> argparse.ArgumentParser:
         "codes: 0 success, 1 compiled core missing, 2 bad usage or input, 3 a run did not "
         "complete.",
     )
-    parser.add_argument("--version", action="version", version=f"maglev {_version()}")
+    parser.add_argument("--version", action=_VersionAction)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     for c in COMMANDS:
