@@ -507,3 +507,35 @@ def test_options_given_are_all_that_is_passed(monkeypatch, capsys):
     code, _, err = run_cli(capsys, argv)
     assert code == 2 and "stop here" in err
     assert seen == [{"speed": 2.0, "irregular": False, "lqr_q": (1e6, 100.0), "coil": "voltage"}]
+
+
+def test_other_warnings_of_a_run_are_one_line_on_stderr(monkeypatch, capsys):
+    import warnings
+
+    def fake(**kwargs):
+        warnings.warn("an odd setting", UserWarning, stacklevel=1)
+        warnings.warn("an odd setting", UserWarning, stacklevel=1)
+        return Result.from_raw(fake_raw(), MAGNETS, ["car_body"], {})
+
+    monkeypatch.setattr(cli, "_conveyor_liftoff", fake)
+    code, out, err = run_cli(capsys, ["liftoff", "--quiet"])
+    assert code == 0 and out == ""
+    assert err == "maglev liftoff: warning: UserWarning: an odd setting\n"
+
+
+@pytest.mark.skipif(
+    not hasattr(Result.from_raw(fake_raw(), MAGNETS, ["car_body"], {}), "status"),
+    reason="Result.status not there yet",
+)
+def test_a_real_run_that_stops_early_exits_3_with_its_status_once(capsys):
+    code, out, err = run_cli(capsys, ["liftoff", "--sample-period", "0.05"])
+    assert code == 3
+    assert "collision" in out  # the summary's status line
+    lines = err.splitlines()
+    assert len(lines) == 1, err  # no Python warning with its source line
+    assert lines[0].startswith("maglev liftoff: the run did not complete: collision at t = ")
+    code, out, err = run_cli(capsys, ["liftoff", "--sample-period", "0.05", "--json"])
+    assert code == 3
+    record = parse_json(out)
+    assert record["status"]["kind"] == "collision" and record["completed"] is False
+    assert record["status"]["time_s"] < 10.0

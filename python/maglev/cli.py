@@ -1368,6 +1368,38 @@ def _no_core(command: str | None, exc: ImportError) -> int:
     return EXIT_NO_CORE
 
 
+SINGLE_RUNS = ("liftoff", "running", "curve")
+"""Commands that run once: their summary (and JSON) lists the run's warnings."""
+
+
+def _run(args: argparse.Namespace) -> int:
+    """Run the command; the warnings issued meanwhile are reported in one line each on
+    stderr, except those the output already shows (a single run's summary or JSON lists
+    ``Result.warnings``; an incomplete run's status is printed anyway)."""
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            return args.func(args)
+        finally:
+            _report_warnings(args, caught)
+
+
+def _report_warnings(args: argparse.Namespace, caught) -> None:
+    quiet, json_ = getattr(args, "quiet", False), getattr(args, "json", False)
+    shown = json_ or (args.command in SINGLE_RUNS and not quiet)
+    seen = set()
+    for w in caught:
+        names = {c.__name__ for c in w.category.__mro__}
+        if "IncompleteRunWarning" in names or ("MaglevWarning" in names and shown):
+            continue
+        key = (w.category.__name__, str(w.message))
+        if key not in seen:
+            seen.add(key)
+            print(f"maglev {args.command}: warning: {key[0]}: {key[1]}", file=sys.stderr)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line with ``argv`` (default: ``sys.argv[1:]``); return the exit code.
 
@@ -1386,7 +1418,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _no_core(command, exc)
     args = parser.parse_args(argv)
     try:
-        return args.func(args)
+        return _run(args)
     except ImportError as exc:
         if "_maglev" not in str(exc):
             raise
