@@ -7,7 +7,7 @@ use thiserror::Error;
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum MaglevError {
     /// A numeric parameter is outside its allowed range.
-    #[error("invalid parameter `{name}` = {value}: must be {allowed}")]
+    #[error("{name} = {value}: must be {allowed}")]
     InvalidParameter {
         /// Path of the parameter, e.g. `bodies[car].mass`.
         name: String,
@@ -17,7 +17,7 @@ pub enum MaglevError {
         allowed: String,
     },
     /// The model's structure is inconsistent (unknown reference, cycle, duplicate name).
-    #[error("invalid model element `{element}`: {reason}")]
+    #[error("{element}: {reason}")]
     InvalidModel {
         /// Path of the offending element, e.g. `magnets[front_left].body`.
         element: String,
@@ -29,6 +29,36 @@ pub enum MaglevError {
     Spec(String),
 }
 
+/// How a rejected value is written in a message: floats as Python writes them (shortest
+/// round trip, exponent form when very large or small), everything else as displayed.
+pub trait Shown {
+    /// The value as text.
+    fn shown(&self) -> String;
+}
+
+impl Shown for f64 {
+    fn shown(&self) -> String {
+        format!("{self:?}")
+    }
+}
+
+macro_rules! shown_by_display {
+    ($($t:ty),*) => {
+        $(impl Shown for $t {
+            fn shown(&self) -> String {
+                self.to_string()
+            }
+        })*
+    };
+}
+shown_by_display!(usize, u64, u32, i64, i32, u8, bool, str, String);
+
+impl<T: Shown + ?Sized> Shown for &T {
+    fn shown(&self) -> String {
+        (**self).shown()
+    }
+}
+
 /// Result alias of the core.
 pub type Result<T> = std::result::Result<T, MaglevError>;
 
@@ -36,12 +66,12 @@ impl MaglevError {
     /// Shorthand for [`MaglevError::InvalidParameter`].
     pub fn parameter(
         name: impl Into<String>,
-        value: impl ToString,
+        value: impl Shown,
         allowed: impl Into<String>,
     ) -> Self {
         Self::InvalidParameter {
             name: name.into(),
-            value: value.to_string(),
+            value: value.shown(),
             allowed: allowed.into(),
         }
     }

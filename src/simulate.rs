@@ -1,15 +1,21 @@
 //! The time loop: integrates a [`Model`], samples its outputs at a fixed rate and reports
 //! events (touchdown, lift-off, rail contact, collision, instability) with their times.
 
+mod diagnostics;
 mod events;
 mod record;
+pub mod stability;
 
 use crate::error::{check_positive, MaglevError, Result};
 use crate::integrate::{Dopri5, Rk4};
 use crate::model::Model;
 use crate::state::Workspace;
-pub use events::{Event, EventKind};
-pub use record::SimOutput;
+pub use diagnostics::{
+    Diagnostics, ANGULAR_SPEED_BOUND, CURRENT_BOUND_FACTOR, GAP_BOUND, SPEED_BOUND,
+};
+pub use events::{Event, EventKind, MAX_EVENTS};
+pub use record::{RunStatus, SimOutput};
+pub use stability::StepBound;
 
 use events::EventMonitor;
 use record::Recorder;
@@ -56,9 +62,19 @@ pub struct IntegrationParameters {
     pub atol: f64,
     /// DOPRI5 largest step [s]; default 0.01.
     pub max_step: f64,
-    /// Most steps a run may take before it is stopped with an event; default 1e8.
+    /// Most steps a run may take: RK4 refuses a grid with more up front, DOPRI5 stops
+    /// with a `step_limit` event; default 1e8.
     pub max_steps: u64,
+    /// Largest output a run may hold [bytes]; a run needing more is refused up front;
+    /// default 4 GiB.
+    pub max_output_bytes: f64,
+    /// Refuse an RK4 step outside the stability region of the model's fastest linear mode
+    /// at the start state (see [`stability::rk4_step_bound`]); default true.
+    pub check_step: bool,
 }
+
+/// Accepted steps between two polls of the caller's interrupt check.
+pub const INTERRUPT_STRIDE: u64 = 1024;
 
 impl Default for IntegrationParameters {
     fn default() -> Self {
@@ -71,6 +87,8 @@ impl Default for IntegrationParameters {
             atol: 1e-9,
             max_step: 0.01,
             max_steps: 100_000_000,
+            max_output_bytes: 4.0 * (1u64 << 30) as f64,
+            check_step: true,
         }
     }
 }
@@ -92,7 +110,7 @@ impl IntegrationParameters {
             return Err(MaglevError::parameter(
                 "dt",
                 self.dt,
-                format!("> t_end / 1e10 = {} s", self.t_end / 1e10),
+                format!("> t_end / 1e10 = {:e} s", self.t_end / 1e10),
             ));
         }
         match self.method {
@@ -124,20 +142,77 @@ impl IntegrationParameters {
 /// Runs `model` from `y0` (default: the model's initial state) over `[0, t_end]`.
 ///
 /// Invalid parameters are errors; a run that becomes unstable or hits the rail is not: it
-/// stops there and reports the event in [`SimOutput::events`].
+/// stops there and says so in [`SimOutput::status`] and [`SimOutput::events`].
 pub fn simulate(
     model: &Model,
     params: &IntegrationParameters,
     y0: Option<&[f64]>,
 ) -> Result<SimOutput> {
+    simulate_with(model, params, y0, &mut || false)
+}
+
+/// [`simulate`], polling `interrupt` every [`INTERRUPT_STRIDE`] accepted steps: when it
+/// returns `true` the run stops with an `interrupted` event and status.
+pub fn simulate_with(
+    model: &Model,
+    params: &IntegrationParameters,
+    y0: Option<&[f64]>,
+    interrupt: &mut dyn FnMut() -> bool,
+) -> Result<SimOutput> {
     let decimation = params.validate()?;
+    check_sampling(model, params)?;
+    let mut y = match y0 {
+        Some(y0) => {
+            model.check_state("y0", y0)?;
+            y0.to_vec()
+        }
+        None => model.initial_state().to_vec(),
+    };
+    model.project_inplace(&mut y);
+    let n_samples = (params.t_end / params.output_dt + 1e-9).floor() as usize + 1;
+    check_output_size(model, params, n_samples)?;
+    let step_bound = match params.method {
+        Method::Rk4 => check_rk4_step(model, params, &y)?,
+        Method::Dopri5 => None,
+    };
+    let mut ws = model.workspace();
+    let mut recorder = Recorder::new(model, n_samples);
+    let breakpoints: Vec<f64> = model
+        .breakpoints()
+        .iter()
+        .copied()
+        .filter(|&b| b > 0.0 && b < params.t_end)
+        .collect();
+
+    ws.mode_time = 0.5 * params.dt.min(params.t_end);
+    model.sample_inplace(0.0, &mut y, &mut ws);
+    recorder.record(model, 0.0, &y, &mut ws);
+    let mut monitor = EventMonitor::new(model, &ws);
+    if let Some(bound) = step_bound {
+        monitor.diagnostics.set_step_bound(&bound);
+    }
+    let mut loop_state = Loop {
+        model,
+        params,
+        breakpoints: &breakpoints,
+        interrupt,
+    };
+    match params.method {
+        Method::Rk4 => loop_state.rk4(decimation, &mut y, &mut ws, &mut recorder, &mut monitor),
+        Method::Dopri5 => loop_state.dopri5(&mut y, &mut ws, &mut recorder, &mut monitor),
+    }
+    Ok(recorder.finish(monitor.finish(), params.t_end))
+}
+
+/// Sample periods must fit the run: at most once per run, and few enough instants.
+fn check_sampling(model: &Model, params: &IntegrationParameters) -> Result<()> {
     if let Some(&period) = model.sample_periods().last() {
         if period > params.t_end {
             return Err(MaglevError::parameter(
                 "sample_period",
                 period,
                 format!(
-                    "<= t_end = {} s (a controller sampled once at most)",
+                    "<= t_end = {:?} s (a controller sampled once at most)",
                     params.t_end
                 ),
             ));
@@ -159,38 +234,76 @@ pub fn simulate(
             ));
         }
     }
-    let mut y = match y0 {
-        Some(y0) => {
-            model.check_state("y0", y0)?;
-            y0.to_vec()
-        }
-        None => model.initial_state().to_vec(),
-    };
-    model.project_inplace(&mut y);
-    let n_samples = (params.t_end / params.output_dt + 1e-9).floor() as usize + 1;
-    let mut ws = model.workspace();
-    let mut recorder = Recorder::new(model, n_samples);
-    let breakpoints: Vec<f64> = model
-        .breakpoints()
-        .iter()
-        .copied()
-        .filter(|&b| b > 0.0 && b < params.t_end)
-        .collect();
+    Ok(())
+}
 
-    ws.mode_time = 0.5 * params.dt.min(params.t_end);
-    model.sample_inplace(0.0, &mut y, &mut ws);
-    recorder.record(model, 0.0, &y, &mut ws);
-    let mut monitor = EventMonitor::new(model, &ws);
-    let loop_state = Loop {
-        model,
-        params,
-        breakpoints: &breakpoints,
-    };
-    match params.method {
-        Method::Rk4 => loop_state.rk4(decimation, &mut y, &mut ws, &mut recorder, &mut monitor),
-        Method::Dopri5 => loop_state.dopri5(&mut y, &mut ws, &mut recorder, &mut monitor),
+/// Refuses a run whose output would exceed `max_output_bytes`, with the size it needs.
+fn check_output_size(model: &Model, params: &IntegrationParameters, n: usize) -> Result<()> {
+    let (nm, ns, nb, ne) = (
+        model.magnets.len(),
+        model.stops.len(),
+        model.tree.bodies.len(),
+        model.elements.len(),
+    );
+    let width = 1 + model.n_state() + 8 * nm + ns + 6 * ne + 19 * nb;
+    let bytes = n as f64 * width as f64 * 8.0;
+    if bytes > params.max_output_bytes {
+        const GIB: f64 = (1u64 << 30) as f64;
+        return Err(MaglevError::parameter(
+            "t_end",
+            params.t_end,
+            format!(
+                "short enough for the output to fit: {n:.3e} samples (output_dt = {:e} s) of \
+                 {width} values need {:.3} GiB, more than the {:.3} GiB allowed; shorten the \
+                 run or raise output_dt",
+                params.output_dt,
+                bytes / GIB,
+                params.max_output_bytes / GIB
+            ),
+        ));
     }
-    Ok(recorder.finish(monitor.into_events()))
+    Ok(())
+}
+
+/// RK4: the grid must fit `max_steps`, and `dt` must lie inside the stability region of
+/// the model's fastest linear mode at the start (when `check_step`).
+fn check_rk4_step(
+    model: &Model,
+    params: &IntegrationParameters,
+    y0: &[f64],
+) -> Result<Option<StepBound>> {
+    let grid = (params.t_end / params.dt).ceil();
+    if grid > params.max_steps as f64 {
+        return Err(MaglevError::parameter(
+            "dt",
+            params.dt,
+            format!(
+                ">= t_end / max_steps = {:e} s (RK4 would take {grid:e} steps, more than \
+                 max_steps = {})",
+                params.t_end / params.max_steps as f64,
+                params.max_steps
+            ),
+        ));
+    }
+    if !params.check_step {
+        return Ok(None);
+    }
+    let bound = stability::rk4_step_bound(model, y0, params.t_end);
+    if let Some(b) = bound {
+        if params.dt > b.dt_max {
+            return Err(MaglevError::parameter(
+                "dt",
+                params.dt,
+                format!(
+                    "<= {:.3e} s: beyond it RK4 is unstable for the model's fastest mode \
+                     (eigenvalue {:.4e} {:+.4e}i 1/s at the start state, phase at t = {:.3} s); \
+                     use a smaller dt or method \"dopri5\"",
+                    b.dt_max, b.fastest.re, b.fastest.im, b.time
+                ),
+            ));
+        }
+    }
+    Ok(bound)
 }
 
 /// What both time loops share.
@@ -198,13 +311,30 @@ struct Loop<'a> {
     model: &'a Model,
     params: &'a IntegrationParameters,
     breakpoints: &'a [f64],
+    interrupt: &'a mut dyn FnMut() -> bool,
+}
+
+impl Loop<'_> {
+    /// Polls the caller every [`INTERRUPT_STRIDE`] steps; on an interrupt records it.
+    fn interrupted(&mut self, n_steps: u64, t: f64, monitor: &mut EventMonitor) -> bool {
+        if n_steps % INTERRUPT_STRIDE != 0 || !(self.interrupt)() {
+            return false;
+        }
+        monitor.stop(
+            t,
+            EventKind::Interrupted,
+            "caller",
+            "interrupted by the caller".to_string(),
+        );
+        true
+    }
 }
 
 impl Loop<'_> {
     /// Fixed-step RK4 on the grid `k·dt`, splitting a step at any breakpoint inside it.
     /// Events of the state reached by a step are checked on the next step's first stage.
     fn rk4(
-        &self,
+        &mut self,
         decimation: usize,
         y: &mut [f64],
         ws: &mut Workspace,
@@ -219,7 +349,11 @@ impl Loop<'_> {
         let mut last_checked = 0.0;
         let sampled = !model.sample_periods().is_empty();
         let mut substep =
-            |t: f64, h: f64, y: &mut [f64], ws: &mut Workspace, rec: &mut Recorder| {
+            |t: f64,
+             h: f64,
+             y: &mut [f64],
+             ws: &mut Workspace,
+             (rec, monitor): (&mut Recorder, &mut EventMonitor)| {
                 rk4.begin_step(model, t, h, y, ws);
                 if t > last_checked && monitor.check(model, last_checked, t, y, ws) {
                     return true;
@@ -248,7 +382,7 @@ impl Loop<'_> {
                 if stopped || target >= t1 - 1e-9 * dt {
                     break;
                 }
-                stopped = substep(t, target - t, y, ws, recorder);
+                stopped = substep(t, target - t, y, ws, (recorder, monitor));
                 if !stopped {
                     t = target;
                     if breakpoint == Some(target) {
@@ -256,7 +390,7 @@ impl Loop<'_> {
                     }
                 }
             }
-            stopped = stopped || substep(t, t1 - t, y, ws, recorder);
+            stopped = stopped || substep(t, t1 - t, y, ws, (recorder, monitor));
             if stopped {
                 // The state at `t` (already recorded if it was an output instant) ends the run.
                 if recorder.last_time() < t {
@@ -268,8 +402,7 @@ impl Loop<'_> {
                 ws.mode_time = 0.5 * (t + t1);
                 recorder.record(model, t1, y, ws);
             }
-            if recorder.n_steps >= params.max_steps {
-                monitor.push(t1, EventKind::StepLimit, "integrator");
+            if k + 1 < n_grid && self.interrupted(k + 1, t1, monitor) {
                 recorder.record_if_new(model, t1, y, ws);
                 return;
             }
@@ -284,7 +417,7 @@ impl Loop<'_> {
 
     /// Adaptive DOPRI5 stepping exactly onto breakpoints, output by dense interpolation.
     fn dopri5(
-        &self,
+        &mut self,
         y: &mut [f64],
         ws: &mut Workspace,
         recorder: &mut Recorder,
@@ -312,9 +445,14 @@ impl Loop<'_> {
                 recorder.n_rejected += 1;
                 h = outcome.h_next;
                 if h.is_nan() || h <= 1e-14 * t.abs().max(1.0) {
-                    monitor.push(t, EventKind::Unstable, "integrator");
+                    monitor.stop(
+                        t,
+                        EventKind::Unstable,
+                        "integrator",
+                        format!("the step size collapsed to {h:e} s"),
+                    );
                     recorder.record_if_new(model, t, y, ws);
-                    break;
+                    return;
                 }
                 continue;
             }
@@ -360,15 +498,33 @@ impl Loop<'_> {
                 }
             }
             h = outcome.h_next.min(params.max_step);
-            let limit = recorder.n_steps >= params.max_steps;
+            let limit = recorder.n_steps >= params.max_steps && t < t_end;
+            if !stop && !limit && t < t_end && self.interrupted(recorder.n_steps, t, monitor) {
+                ws.mode_time = 0.5 * (t0 + t);
+                recorder.record_if_new(model, t, y, ws);
+                return;
+            }
             if stop || limit {
                 if limit {
-                    monitor.push(t, EventKind::StepLimit, "integrator");
+                    monitor.stop(
+                        t,
+                        EventKind::StepLimit,
+                        "integrator",
+                        format!(
+                            "max_steps = {} steps taken before t_end (stiff model? try a \
+                             larger max_steps or RK4 with a small dt)",
+                            params.max_steps
+                        ),
+                    );
                 }
                 ws.mode_time = 0.5 * (t0 + t);
                 recorder.record_if_new(model, t, y, ws);
-                break;
+                return;
             }
+        }
+        // The final state, also when t_end is not on the output grid (as with RK4).
+        if t >= t_end && recorder.last_time() < t_end {
+            recorder.record(model, t_end, y, ws);
         }
     }
 }

@@ -311,7 +311,9 @@ fn invalid_tables_are_named() {
     s.lift.pop();
     let e = err(&s);
     assert!(
-        e.contains("`magnets[fl].law.lift`") && e.contains("29 values") && e.contains("5 × 6 = 30"),
+        e.starts_with("magnets[fl].law.lift")
+            && e.contains("29 values")
+            && e.contains("5 × 6 = 30"),
         "{e}"
     );
     // A duplicate knot.
@@ -319,7 +321,7 @@ fn invalid_tables_are_named() {
     s.gap[3] = s.gap[2];
     let e = err(&s);
     assert!(
-        e.contains("`magnets[fl].law.gap[3]`") && e.contains("strictly increasing"),
+        e.starts_with("magnets[fl].law.gap[3]") && e.contains("strictly increasing"),
         "{e}"
     );
     // A non-monotonic knot.
@@ -327,7 +329,7 @@ fn invalid_tables_are_named() {
     s.current.swap(1, 2);
     let e = err(&s);
     assert!(
-        e.contains("`magnets[fl].law.current[2]`") && e.contains("= -5:"),
+        e.starts_with("magnets[fl].law.current[2]") && e.contains("= -5.0:"),
         "{e}"
     );
     // A NaN value, named with its grid point.
@@ -335,7 +337,7 @@ fn invalid_tables_are_named() {
     s.flux_linkage.as_mut().unwrap()[17] = f64::NAN;
     let e = err(&s);
     assert!(
-        e.contains("`magnets[fl].law.flux_linkage[17]`")
+        e.starts_with("magnets[fl].law.flux_linkage[17]")
             && e.contains("= NaN")
             && e.contains("current[2]")
             && e.contains("gap[5]"),
@@ -343,20 +345,20 @@ fn invalid_tables_are_named() {
     );
     let mut s = good.clone();
     s.lift[3] = f64::INFINITY;
-    assert!(err(&s).contains("`magnets[fl].law.lift[3]`"));
+    assert!(err(&s).starts_with("magnets[fl].law.lift[3]"));
     // A negative gap, a single knot, a NaN knot.
     let mut s = good.clone();
     s.gap[0] = -1e-3;
-    assert!(err(&s).contains("`magnets[fl].law.gap[0]`"));
+    assert!(err(&s).starts_with("magnets[fl].law.gap[0]"));
     let mut s = good.clone();
     s.current[4] = f64::NAN;
-    assert!(err(&s).contains("`magnets[fl].law.current[4]`"));
+    assert!(err(&s).starts_with("magnets[fl].law.current[4]"));
     // Guidance without lateral knots.
     let mut s = good.clone();
     s.guidance = Some(s.lift.clone());
     let e = err(&s);
     assert!(
-        e.contains("`magnets[fl].law.guidance`") && e.contains("lateral"),
+        e.starts_with("magnets[fl].law.guidance") && e.contains("lateral"),
         "{e}"
     );
     // Mirrored guidance that is not 0 at offset 0.
@@ -364,7 +366,7 @@ fn invalid_tables_are_named() {
     s.guidance.as_mut().unwrap()[5 * 7] = 3.0;
     let e = err(&s);
     assert!(
-        e.contains("`magnets[fl].law.guidance[35]`") && e.contains("lateral[0] = 0 m"),
+        e.starts_with("magnets[fl].law.guidance[35]") && e.contains("lateral[0] = 0 m"),
         "{e}"
     );
     // Lateral: wrong length, single knot.
@@ -372,12 +374,12 @@ fn invalid_tables_are_named() {
     s.lateral.as_mut().unwrap().pop();
     let e = err(&s);
     assert!(
-        e.contains("`magnets[fl].law.lift`") && e.contains("6 × 5 × 4 = 120"),
+        e.starts_with("magnets[fl].law.lift") && e.contains("6 × 5 × 4 = 120"),
         "{e}"
     );
     let mut s = lateral_spec();
     s.lateral = Some(vec![0.0]);
-    assert!(err(&s).contains("`magnets[fl].law.lateral`"));
+    assert!(err(&s).starts_with("magnets[fl].law.lateral"));
 }
 
 #[test]

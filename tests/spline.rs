@@ -517,19 +517,22 @@ fn invalid_grids_and_values_are_named() {
     let e = Bicubic::new(&[0.0, 1.0], &[0.0, 2.0, 1.0], &[0.0; 6])
         .unwrap_err()
         .to_string();
-    assert!(e.contains("`y[2]`"), "{e}");
+    assert!(e.starts_with("y[2]"), "{e}");
     let e = Tricubic::new(&[0.0, 1.0], &[0.0, 1.0], &[0.0, 1.0], &[0.0; 7])
         .unwrap_err()
         .to_string();
-    assert!(e.contains("`values`") && e.contains("2 × 2 × 2 = 8"), "{e}");
+    assert!(
+        e.starts_with("values") && e.contains("2 × 2 × 2 = 8"),
+        "{e}"
+    );
     let mut v = [0.0; 8];
     v[5] = f64::NAN;
     let e = Tricubic::new(&[0.0, 1.0], &[0.0, 1.0], &[0.0, 1.0], &v)
         .unwrap_err()
         .to_string();
-    assert!(e.contains("`values[5]`"), "{e}");
+    assert!(e.starts_with("values[5]"), "{e}");
     let e = Tricubic::new(&[0.0], &[0.0, 1.0], &[0.0, 1.0], &[0.0; 2])
         .unwrap_err()
         .to_string();
-    assert!(e.contains("`x`") && e.contains("at least 2"), "{e}");
+    assert!(e.starts_with("x") && e.contains("at least 2"), "{e}");
 }

@@ -82,7 +82,14 @@ def test_unreadable_table_files_are_named(tmp_path):
 
 
 def test_a_voltage_coil_past_its_current_limit_returns_to_it():
-    r = maglev.scenarios.conveyor_liftoff(coil="voltage", current_limit=0.05, dt=1e-4)
+    with pytest.warns(maglev.warnings.MaglevWarning) as caught:
+        r = maglev.scenarios.conveyor_liftoff(coil="voltage", current_limit=0.05, dt=1e-4)
+    # 50 mA cannot lift the conveyor: it says so.
+    assert {type(w.message) for w in caught} == {
+        maglev.warnings.SaturationWarning,
+        maglev.warnings.NoLiftoffWarning,
+    }
+    assert all(r.diagnostics["never_lifted"])
     # One step's overshoot at most, then back to the limit (not held above it).
     assert np.max(np.abs(r.current)) < 0.05 * 1.05
     late = r.current[r.t > 5.0]

@@ -36,6 +36,7 @@ from maglev import (
 )
 from maglev.control import Reference
 from maglev.scenarios.conveyor import ConveyorDesign
+from run_checks import run_and_check
 
 FUZZ = settings(max_examples=25, deadline=None, derandomize=True, database=None)
 
@@ -541,7 +542,7 @@ def test_huge_finite_pd_settings_end_in_an_event_not_garbage(gain, sign):
         pd(**{gain: sign * 1e300})
     model = corner(EmPmLaw(), CurrentDriver(), pd(**{gain: sign * largest}))
     try:
-        r = maglev.simulate(model, t_end=0.2)
+        r = run_and_check(maglev.simulate, model, t_end=0.2)
     except InvalidParameterError as exc:  # too stiff for the fixed step: refused by name
         assert "dt = " in str(exc)
         return
@@ -565,7 +566,7 @@ def test_a_huge_initial_current_is_refused_by_name(current):
 def test_a_sample_period_longer_than_the_run_is_named(period):
     model = corner(EmPmLaw(), CurrentDriver(), pd(sampling=Sampling(period)))
     with raises(InvalidParameterError, "sample_period", "<= t_end = 0.2"):
-        maglev.simulate(model, t_end=0.2)
+        run_and_check(maglev.simulate, model, t_end=0.2)
 
 
 @pytest.mark.parametrize("period", [1e-4, 3.3e-4, 1e-3, 7e-3])
@@ -573,7 +574,7 @@ def test_a_sample_period_longer_than_the_run_is_named(period):
 @pytest.mark.parametrize("method", ["rk4", "dopri5"])
 def test_sampled_corner_runs_finish_and_hold_the_gap(period, delay, method):
     model = corner(EmPmLaw(), CurrentDriver(), pd(sampling=Sampling(period, delay=delay)))
-    r = maglev.simulate(model, t_end=0.1, method=method)
+    r = run_and_check(maglev.simulate, model, t_end=0.1, method=method)
     assert r.t[-1] == pytest.approx(0.1)
     assert np.all(np.isfinite(r.gap))
     if period <= 1e-3:
@@ -583,7 +584,8 @@ def test_sampled_corner_runs_finish_and_hold_the_gap(period, delay, method):
 def test_a_nanosecond_sample_period_over_a_short_run_finishes():
     """T = 1 ns over 5 µs is 5000 samples: bounded work. (Over a normal run length a tiny
     period is not bounded in practice: see the fuzz report.)"""
-    r = maglev.scenarios.conveyor_liftoff(
+    r = run_and_check(
+        maglev.scenarios.conveyor_liftoff,
         sample_period=1e-9,
         t_up=(1e-6, 2e-6),
         t_down=(3e-6, 4e-6),
@@ -604,8 +606,12 @@ def test_a_nanosecond_sample_period_over_a_short_run_finishes():
     [("current", "state_feedback"), ("voltage", "state_feedback"), ("voltage", "pd")],
 )
 def test_every_switch_combination_lifts_off_and_lands(force_law, coil, voltage_control):
-    r = maglev.scenarios.conveyor_liftoff(
-        force_law=force_law, coil=coil, voltage_control=voltage_control, **SHORT
+    r = run_and_check(
+        maglev.scenarios.conveyor_liftoff,
+        force_law=force_law,
+        coil=coil,
+        voltage_control=voltage_control,
+        **SHORT,
     )
     assert {"liftoff", "touchdown"} <= kinds(r)
     assert "table_range" not in kinds(r)
@@ -617,12 +623,14 @@ def test_every_switch_combination_lifts_off_and_lands(force_law, coil, voltage_c
 @pytest.mark.parametrize("value", ["EMPM", "", None, 1, "state-feedback"], ids=repr)
 def test_bad_switch_values_are_named(name, value):
     with raises(InvalidParameterError, f"{name} = {value!r}", "must be one of"):
-        maglev.scenarios.conveyor_liftoff(**{"coil": "voltage", name: value}, **SHORT)
+        run_and_check(
+            maglev.scenarios.conveyor_liftoff, **{"coil": "voltage", name: value}, **SHORT
+        )
 
 
 def test_unknown_scenario_parameters_are_named():
     with raises(InvalidParameterError, "unknown conveyor_liftoff parameter", "supply_volts"):
-        maglev.scenarios.conveyor_liftoff(supply_volts=48.0, **SHORT)
+        run_and_check(maglev.scenarios.conveyor_liftoff, supply_volts=48.0, **SHORT)
 
 
 SCENARIO_NUMBERS = [
@@ -644,7 +652,7 @@ def test_bad_scenario_numbers_are_named(data):
     name, shown, kind, extra = data.draw(st.sampled_from(SCENARIO_NUMBERS))
     value = data.draw(st.sampled_from([v for v in bad_values(kind) if v is not None]))
     with raises(InvalidParameterError, f"{shown} = "):
-        maglev.scenarios.conveyor_liftoff(**{**extra, name: value}, **SHORT)
+        run_and_check(maglev.scenarios.conveyor_liftoff, **{**extra, name: value}, **SHORT)
 
 
 @pytest.mark.parametrize(
@@ -656,13 +664,13 @@ def test_bad_scenario_numbers_are_named(data):
         ({"dt": 0.0}, "dt = 0.0"),
         ({"dt": float("nan")}, "dt = nan"),
         ({"dt": -1e-3}, "dt = -0.001"),
-        ({"dt": 1e-12}, "`dt`"),
-        ({"method": "euler"}, "`method`"),
+        ({"dt": 1e-12}, "dt = 1e-12: must be > t_end / 1e10 = 6e-11 s"),
+        ({"method": "euler"}, "method = 'euler'"),
         ({"output_rate": 0.0}, "output_rate = 0.0"),
         ({"output_rate": 1e12}, "output_rate = 1000000000000.0 Hz"),
         ({"t_up": (0.2, 0.1)}, "t_up = (0.2, 0.1) s: the lift-off ramp must"),
         ({"t_up": (float("nan"), 0.1)}, "must be finite"),
-        ({"sample_period": 0.7}, "`sample_period` = 0.7"),
+        ({"sample_period": 0.7}, "sample_period = 0.7"),
         ({"sample_period": "1e-3"}, "sample_period = '1e-3'"),
         ({"sample_period": True}, "sample_period = True"),
         ({"sample_period": 1e-3, "noise_seed": -1}, "seed = -1"),
@@ -678,15 +686,19 @@ def test_bad_scenario_numbers_are_named(data):
 )
 def test_bad_run_settings_are_named(kwargs, fragment):
     with raises(InvalidParameterError, fragment):
-        maglev.scenarios.conveyor_liftoff(**{**SHORT, **kwargs})
+        run_and_check(maglev.scenarios.conveyor_liftoff, **{**SHORT, **kwargs})
 
 
 @pytest.mark.parametrize("delay", [1, "yes"])
 def test_scenario_sample_delay_must_be_a_bool(delay):
     with pytest.raises(TypeError, match="delay"):
-        maglev.scenarios.conveyor_liftoff(sample_period=1e-3, sample_delay=delay, **SHORT)
+        run_and_check(
+            maglev.scenarios.conveyor_liftoff, sample_period=1e-3, sample_delay=delay, **SHORT
+        )
     with pytest.raises(TypeError, match="seed"):
-        maglev.scenarios.conveyor_liftoff(sample_period=1e-3, noise_seed=1.0, **SHORT)
+        run_and_check(
+            maglev.scenarios.conveyor_liftoff, sample_period=1e-3, noise_seed=1.0, **SHORT
+        )
 
 
 @pytest.mark.parametrize(
@@ -723,7 +735,7 @@ def test_scenario_sample_delay_must_be_a_bool(delay):
     ids=repr,
 )
 def test_sampled_and_extreme_runs_report_what_happened(kwargs, expected):
-    r = maglev.scenarios.conveyor_liftoff(**{**SHORT, **kwargs})
+    r = run_and_check(maglev.scenarios.conveyor_liftoff, **{**SHORT, **kwargs})
     assert expected <= kinds(r)
     if kinds(r) & {"collision", "unstable"}:
         assert r.t[-1] < SHORT["t_end"]
@@ -749,8 +761,11 @@ def sub_table(current=slice(None), gap=slice(None), flux=True) -> ForceTable:
 
 
 def test_a_table_ending_below_the_landing_gap_reports_table_range_on_the_gap():
-    r = maglev.scenarios.conveyor_liftoff(
-        force_law="table", force_table=sub_table(gap=EMPM.gap <= 4e-3), **SHORT
+    r = run_and_check(
+        maglev.scenarios.conveyor_liftoff,
+        force_law="table",
+        force_table=sub_table(gap=EMPM.gap <= 4e-3),
+        **SHORT,
     )
     ranges = [e for e in r.events if e.kind == "table_range"]
     assert {"liftoff", "touchdown"} <= kinds(r)
@@ -759,8 +774,11 @@ def test_a_table_ending_below_the_landing_gap_reports_table_range_on_the_gap():
 
 
 def test_a_table_too_narrow_in_current_reports_table_range_on_the_current():
-    r = maglev.scenarios.conveyor_liftoff(
-        force_law="table", force_table=sub_table(current=np.abs(EMPM.current) <= 1.0), **SHORT
+    r = run_and_check(
+        maglev.scenarios.conveyor_liftoff,
+        force_law="table",
+        force_table=sub_table(current=np.abs(EMPM.current) <= 1.0),
+        **SHORT,
     )
     elements = {e.element for e in r.events if e.kind == "table_range"}
     assert "front_left.current" in elements
@@ -768,8 +786,12 @@ def test_a_table_too_narrow_in_current_reports_table_range_on_the_current():
 
 @pytest.mark.parametrize("coil", ["current", "voltage"])
 def test_a_two_by_two_table_runs_and_reports_what_happened(coil):
-    r = maglev.scenarios.conveyor_liftoff(
-        force_law="table", force_table=sub_table([0, -1], [0, -1]), coil=coil, **SHORT
+    r = run_and_check(
+        maglev.scenarios.conveyor_liftoff,
+        force_law="table",
+        force_table=sub_table([0, -1], [0, -1]),
+        coil=coil,
+        **SHORT,
     )
     assert kinds(r) & {"table_range", "unstable", "rail_contact"}
 
@@ -788,13 +810,19 @@ def test_a_two_by_two_table_runs_and_reports_what_happened(coil):
 )
 def test_a_table_that_cannot_carry_the_corner_at_the_nominal_gap_says_so(table):
     with raises(ValueError, "no current of ForceTable gives", "gap = 0.003 m", "outside"):
-        maglev.scenarios.conveyor_liftoff(force_law="table", force_table=table, **SHORT)
+        run_and_check(
+            maglev.scenarios.conveyor_liftoff, force_law="table", force_table=table, **SHORT
+        )
 
 
 def test_a_voltage_coil_needs_a_table_with_a_usable_flux_linkage():
     with raises(InvalidParameterError, "coil = 'voltage'", "no flux linkage"):
-        maglev.scenarios.conveyor_liftoff(
-            force_law="table", force_table=sub_table(flux=False), coil="voltage", **SHORT
+        run_and_check(
+            maglev.scenarios.conveyor_liftoff,
+            force_law="table",
+            force_table=sub_table(flux=False),
+            coil="voltage",
+            **SHORT,
         )
     # A flux linkage that does not rise with current (zero or negative incremental
     # inductance) is refused when the table is built.
@@ -806,13 +834,17 @@ def test_a_voltage_coil_needs_a_table_with_a_usable_flux_linkage():
 @pytest.mark.parametrize("source", ["nope", "nope.csv", "/nonexistent/x.npz", "EMPM_CONVEYOR"])
 def test_scenario_names_a_bad_force_table_source(source):
     with raises(InvalidParameterError, f"force table {source!r}"):
-        maglev.scenarios.conveyor_liftoff(force_law="table", force_table=source, **SHORT)
+        run_and_check(
+            maglev.scenarios.conveyor_liftoff, force_law="table", force_table=source, **SHORT
+        )
 
 
 def test_scenario_reads_a_csv_table(tmp_path):
     path = tmp_path / "t.csv"
     sub_table([0, 10, 20, 30, 40], slice(None, None, 5)).to_csv(path)
-    r = maglev.scenarios.conveyor_liftoff(force_law="table", force_table=str(path), **SHORT)
+    r = run_and_check(
+        maglev.scenarios.conveyor_liftoff, force_law="table", force_table=str(path), **SHORT
+    )
     assert {"liftoff", "touchdown"} <= kinds(r)
 
 

@@ -498,8 +498,10 @@ def test_sample_period_longer_than_the_run_is_refused_by_name():
         maglev.simulate(model, t_end=0.1)
     # T = t_end is accepted: sampled at 0 and at the end (the corner, unheld for 0.2 s,
     # drifts onto its rail meanwhile; that is an event, not an error)
-    r = maglev.simulate(model, t_end=0.2, dt=1e-3)
+    with pytest.warns(maglev.warnings.IncompleteRunWarning, match="collision"):
+        r = maglev.simulate(model, t_end=0.2, dt=1e-3)
     assert r.t[0] == 0.0 and r.t.size > 1
+    assert r.status.kind == "collision" and r.status.time < 0.2
 
 
 def test_sampled_states_are_declared_and_held_between_samples():

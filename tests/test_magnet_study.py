@@ -110,13 +110,19 @@ def test_two_variant_study_still_explains_and_a_lower_supply_clips():
     assert len(s.cases) == 2
     assert "the coils differ too" in s.summary()
     # R·i_lift = 6.5 V: a 6.8 V supply lifts with the chopper briefly at its limit …
+    # (briefly: no SaturationWarning, which needs a fifth of the on-time at the limit)
     low = magnet_model_study([("empm", "current"), ("empm", "voltage")], supply_voltage=6.8)
     row = low.table[low.table.coil == "voltage"].iloc[0]
     assert row.lifted_and_landed
     assert row.voltage_peak_V == pytest.approx(6.8)
     assert "at the limit for" in low.summary()
     # … a 5 V supply drives at most 2.5 A and cannot lift the conveyor
-    none = magnet_model_study([("empm", "current"), ("empm", "voltage")], supply_voltage=5.0)
+    with pytest.warns(maglev.warnings.MaglevWarning) as caught:
+        none = magnet_model_study([("empm", "current"), ("empm", "voltage")], supply_voltage=5.0)
+    assert {type(w.message) for w in caught} == {
+        maglev.warnings.SaturationWarning,
+        maglev.warnings.NoLiftoffWarning,
+    }
     row = none.table[none.table.coil == "voltage"].iloc[0]
     assert not row.lifted_and_landed and np.isnan(row.liftoff_s)
     assert row.current_peak_A == pytest.approx(2.5, abs=1e-3)

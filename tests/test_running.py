@@ -64,7 +64,9 @@ def test_running_off_the_guideway_is_an_event_not_an_extrapolation():
     y = design.levitated_state(model)
     y[model.state_names.index("conveyor.x")] = 1.0
     y[model.state_names.index("conveyor.vx")] = 2.0
-    r = maglev.simulate(model, t_end=2.0, dt=1e-3, y0=y)
+    with pytest.warns(maglev.warnings.IncompleteRunWarning, match="end_of_guideway"):
+        r = maglev.simulate(model, t_end=2.0, dt=1e-3, y0=y)
+    assert r.status.kind == "end_of_guideway" and r.status.element == "front_left"
     ends = [e for e in r.events if e.kind == "end_of_guideway"]
     assert ends, r.events
     # The front segment centres (x + 0.5 + 0.05 m: where the rail is read) pass s = 3 m at

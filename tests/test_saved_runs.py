@@ -293,6 +293,9 @@ def test_the_model_from_a_builder_is_kept_and_rebuilds(tmp_path):
     assert load_spec(path) == builder.to_json()
     rebuilt = load_model(path)
     assert rebuilt.state_names == model.state_names
+    # maglev.simulate records the spec: a run saved without a model keeps it
+    assert load_spec(save_result(r, tmp_path / "own.nc")) == r.model_spec == model.spec
+    r.model_spec = None
     assert load_spec(save_result(r, tmp_path / "bare.nc")) is None
     with pytest.raises(InvalidParameterError, match="saved without one"):
         load_model(tmp_path / "bare.nc")
@@ -305,12 +308,13 @@ def test_a_spec_the_result_or_its_meta_carries_is_kept(tmp_path):
     back = load(save_result(r, tmp_path / "own.nc"))
     assert back.model_spec == model.spec and load_spec(tmp_path / "own.nc") == model.spec
     r = run("liftoff")
+    r.model_spec = None  # as a Result built by hand, not by maglev.simulate
     r.meta["model"] = model
     path = save_result(r, tmp_path / "meta.nc")
     assert load_spec(path) == model.spec
     back = load(path)
     assert isinstance(back.meta["model"], Model) and back.meta["model"].spec == model.spec
-    assert not hasattr(back, "model_spec")
+    assert back.model_spec is None
     del r.meta["model"]
     r.meta["model_spec"] = builder.to_json()
     path = save_result(r, tmp_path / "meta_spec.nc")

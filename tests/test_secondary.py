@@ -105,7 +105,7 @@ def test_car_body_gap_sensors_destabilise_the_loop():
 
 
 def test_sweep_table_and_locus(tmp_path):
-    sweep = secondary_stiffness_sweep([22.5e3, 32.5e3], dt=1e-3)
+    sweep = secondary_stiffness_sweep([22.5e3, 32.5e3], dt=5e-4)
     t = sweep.table
     assert list(t["label"]) == ["rigid", "22.5 kN/m", "32.5 kN/m"]
     assert t["levitated"].all() and t["linear_stable"].all()
@@ -129,7 +129,7 @@ def test_cli_sweep_prints_the_table(tmp_path, capsys):
     from maglev.cli import main
 
     assert (
-        main(["sweep", "--stiffness", "30000", "--dt", "0.001", "--plot", str(tmp_path / "l.png")])
+        main(["sweep", "--stiffness", "30000", "--dt", "0.0005", "--plot", str(tmp_path / "l.png")])
         == 0
     )
     out = capsys.readouterr().out

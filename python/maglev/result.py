@@ -49,7 +49,7 @@ if TYPE_CHECKING:  # pragma: no cover
     import pandas
     import xarray
 
-__all__ = ["Event", "Result", "quaternion_to_euler"]
+__all__ = ["Event", "Result", "RunStatus", "quaternion_to_euler"]
 
 #: Units of every channel, by name (also used for xarray/pandas metadata).
 UNITS: dict[str, str] = {
@@ -145,6 +145,43 @@ class Event:
         return f"t = {self.time:.4f} s: {self.kind}{where}"
 
 
+@dataclass(frozen=True)
+class RunStatus:
+    """How a run ended: it reached its end time, or a terminal event stopped it early.
+
+    Attributes
+    ----------
+    kind : str
+        ``"completed"``, or what stopped the run: ``"collision"`` (a pole face reached the
+        rail), ``"unstable"`` (a non-finite state, a state past a divergence bound, or a
+        collapsed step), ``"step_limit"`` (``max_steps`` reached), ``"end_of_guideway"``
+        or ``"interrupted"`` (Ctrl-C).
+    time : float
+        When the run ended [s] (``t_end`` when completed).
+    element : str
+        The element concerned (magnet, stop, body, ``integrator``, ``caller``), or empty.
+    message : str
+        What happened, in a sentence (empty when completed).
+    """
+
+    kind: str
+    time: float
+    element: str = ""
+    message: str = ""
+
+    @property
+    def completed(self) -> bool:
+        """Whether the run reached its end time."""
+        return self.kind == "completed"
+
+    def __str__(self) -> str:
+        if self.completed:
+            return f"completed at t = {self.time:.6g} s"
+        where = f" ({self.element})" if self.element else ""
+        text = f"STOPPED EARLY at t = {self.time:.6g} s: {self.kind}{where}"
+        return f"{text}: {self.message}" if self.message else text
+
+
 def quaternion_to_euler(quaternion: np.ndarray) -> np.ndarray:
     """Roll, pitch, yaw [rad] of unit quaternions [w, x, y, z] (body→world), ZYX convention.
 
@@ -229,6 +266,20 @@ class Result:
         order of ``element_names``.
     events : list[Event]
         What happened during the run, in time order.
+    status : RunStatus
+        Whether the run completed, or what stopped it, when and why.
+    diagnostics : dict
+        What the core measured during the run (per magnet, in ``magnet_names`` order:
+        ``control_on_time``, ``saturated_time``, ``longest_saturation``, ``landed_time`` [s],
+        ``never_lifted`` (bool); per stop, in ``stop_names`` order: ``max_penetration``,
+        ``stop_travel`` [m], ``contact_changes``; ``events_dropped``; ``fastest_rate``
+        [1/s], the largest stable linear mode at the start (NaN if not estimated) and
+        ``fastest_rate_time`` [s]). Empty if the raw result had none.
+    warnings : list[str]
+        The warnings issued for this run (see :mod:`maglev.warnings`).
+    model_spec : str or None
+        The JSON description of the model the run came from (set by :func:`maglev.simulate`;
+        ``maglev.Model.from_json(model_spec)`` rebuilds it), or None.
     n_steps, n_rejected : int
         Accepted and rejected integrator steps.
     wall_time : float
@@ -252,6 +303,9 @@ class Result:
     stop_force: np.ndarray
     bodies: dict[str, dict[str, np.ndarray]]
     events: list[Event]
+    status: RunStatus
+    diagnostics: dict[str, Any]
+    warnings: list[str]
     n_steps: int
     n_rejected: int
     wall_time: float
@@ -380,6 +434,23 @@ class Result:
                 ) from exc
         events.sort(key=lambda e: e.time)
         self.events = events
+        status = raw.get("status")
+        if status is None:
+            self.status = RunStatus("completed", float(t[-1]) if n else 0.0)
+        else:
+            try:
+                kind, time, element, message = status
+                self.status = RunStatus(str(kind), float(time), str(element), str(message))
+            except (TypeError, ValueError) as exc:
+                raise ValueError(
+                    f"raw['status'] must be (kind, time, element, message), got {status!r}"
+                ) from exc
+        self.diagnostics = {
+            key: (_readonly(np.array(v)) if isinstance(v, np.ndarray | list | tuple) else v)
+            for key, v in dict(raw.get("diagnostics") or {}).items()
+        }
+        self.warnings = [str(w) for w in raw.get("warnings", [])]
+        self.model_spec = None
 
         for key in ("n_steps", "n_rejected", "wall_time"):
             if key not in raw:
@@ -458,8 +529,8 @@ class Result:
 
     def __repr__(self) -> str:
         return (
-            f"<maglev.Result: {self.t.size} samples over {self.duration:.6g} s, "
-            f"{len(self.magnet_names)} magnets, {len(self.body_names)} bodies, "
+            f"<maglev.Result: {self.status.kind} at {self.status.time:.6g} s, {self.t.size} "
+            f"samples, {len(self.magnet_names)} magnets, {len(self.body_names)} bodies, "
             f"{len(self.events)} events>"
         )
 
@@ -563,24 +634,26 @@ class Result:
         return (w0, w1)
 
     def summary(self, window: tuple[float, float] | None = None) -> str:
-        """A short human-readable summary of the run.
+        """A short human-readable summary of the run, its status first.
 
         Parameters
         ----------
         window : (float, float), optional
             Time window [s] for the mean gap and current. Default: ``meta["summary_window"]``
             if the scenario set one (e.g. the levitated hold of a lift-off), else the second
-            half of the run.
+            half of the run. A window the run did not reach is not averaged over: the means
+            cover only the part of it the run reached, and are left out (``–``) if none.
 
         Returns
         -------
         str
-            Several lines: run length and solver statistics, per magnet the final gap, the
-            mean gap over the window and the minimum gap [mm], the mean current over the window
-            and the peak |current| [A], then the events.
+            Several lines: the status, run length and solver statistics, per magnet the final
+            gap, the mean gap over the window and the minimum gap [mm], the mean current over
+            the window and the peak |current| [A], then the warnings and the events.
         """
         w0, w1 = self._window(window)
         lines = [
+            f"status: {self.status}",
             f"maglev run: {self.duration:.6g} s simulated, {self.t.size} samples, "
             f"{self.n_steps} steps ({self.n_rejected} rejected), wall time "
             f"{self.wall_time * 1e3:.3g} ms, real-time factor {self.real_time_factor:.4g}",
@@ -588,24 +661,37 @@ class Result:
         if self.t.size == 0 or not self.magnet_names:
             lines.append("no samples" if self.t.size == 0 else "no magnets")
         else:
-            sel = (self.t >= w0) & (self.t <= w1)
+            reached = min(w1, float(self.t[-1]))
+            sel = (self.t >= w0) & (self.t <= reached)
             if not np.any(sel):
-                sel = np.zeros(self.t.size, dtype=bool)
-                sel[-1] = True
-                w0 = w1 = float(self.t[-1])
+                note = (
+                    f"(no means: the run ended at {float(self.t[-1]):.4g} s, before the "
+                    f"window {w0:.4g}–{w1:.4g} s)"
+                )
+            elif reached < w1:
+                note = (
+                    f"(means over {w0:.4g}–{reached:.4g} s only: the run ended inside the "
+                    f"window {w0:.4g}–{w1:.4g} s)"
+                )
+            else:
+                note = f"(means over {w0:.3g}–{w1:.3g} s)"
             width = max(6, *(len(name) for name in self.magnet_names))
             lines.append(
-                f"{'magnet':<{width}}  gap final  gap mean   gap min  | i mean   |i| max"
-                f"   (means over {w0:.3g}–{w1:.3g} s)"
+                f"{'magnet':<{width}}  gap final  gap mean   gap min  | i mean   |i| max   {note}"
             )
             lines.append(f"{'':<{width}}       [mm]      [mm]      [mm]  |    [A]       [A]")
             for j, name in enumerate(self.magnet_names):
                 g = self.gap[:, j] * 1e3
                 i = self.current[:, j]
+                g_mean = f"{np.mean(g[sel]):9.3f}" if np.any(sel) else f"{'–':>9}"
+                i_mean = f"{np.mean(i[sel]):6.3f}" if np.any(sel) else f"{'–':>6}"
                 lines.append(
-                    f"{name:<{width}}  {g[-1]:9.3f} {np.mean(g[sel]):9.3f} {np.min(g):9.3f}  |"
-                    f" {np.mean(i[sel]):6.3f} {np.max(np.abs(i)):9.3f}"
+                    f"{name:<{width}}  {g[-1]:9.3f} {g_mean} {np.min(g):9.3f}  |"
+                    f" {i_mean} {np.max(np.abs(i)):9.3f}"
                 )
+        if self.warnings:
+            lines.append(f"warnings ({len(self.warnings)}):")
+            lines.extend(f"  {w}" for w in self.warnings)
         if self.events:
             lines.append(f"events ({len(self.events)}):")
             shown = self.events[:10]
@@ -615,6 +701,22 @@ class Result:
         else:
             lines.append("events: none")
         return "\n".join(lines)
+
+    def save(self, path, model=None) -> None:
+        """Writes the run to a netCDF-4 file that :func:`maglev.load` reads back whole
+        (channels, events, status, diagnostics, warnings, ``meta``, the model description
+        when known, the package version and the seeds; see ``docs/saved_runs.md``).
+
+        Parameters
+        ----------
+        path : str or path-like
+            The file to write (replaced if it exists).
+        model : maglev.Model, optional
+            The model the run came from; default the one :func:`maglev.simulate` recorded.
+        """
+        from maglev.io import save_result
+
+        save_result(self, path, model)
 
     def plot(self, path: str | None = None) -> matplotlib.figure.Figure:
         """Gap and current histories (see :func:`maglev.plot.plot_liftoff`).

@@ -8,8 +8,60 @@ from typing import Any
 import numpy as np
 
 from maglev._maglev import InvalidParameterError, Model
-from maglev._validate import positive
+from maglev._validate import count, positive
+from maglev.diagnosis import issue_warnings
 from maglev.result import Result
+
+#: Default of ``max_steps``: bounds the cost of a run (RK4 refuses a finer grid up front,
+#: DOPRI5 stops with a ``step_limit`` status).
+DEFAULT_MAX_STEPS = 10_000_000
+
+
+def rk4_step(
+    model: Model,
+    *,
+    t_end: float,
+    y0: np.ndarray | None = None,
+    base: float = 1e-3,
+    margin: float | None = None,
+) -> float:
+    """The largest RK4 step ``base / 2**k`` (k = 0, 1, …, at most 20) within ``margin`` of
+    RK4's stability bound for the model's fastest linear mode at ``y0`` (see
+    :func:`simulate`'s ``check_step``).
+
+    Parameters
+    ----------
+    model : maglev.Model
+        The model to run.
+    t_end : float
+        End time of the run [s] (the controllers' phases up to it are examined).
+    y0 : array or None
+        Start state; default the model's own.
+    base : float, default 1e-3
+        The step to start from [s]; the result divides it by a power of two, so an output
+        interval that is a multiple of ``base`` stays a multiple of the step.
+    margin : float or None
+        Fraction of the stability bound to stay within; default
+        :data:`maglev.warnings.STEP_MARGIN` (no :class:`~maglev.warnings.StepSizeWarning`).
+
+    Returns
+    -------
+    float
+        The step [s]; ``base`` if no mode limits it.
+    """
+    from maglev.warnings import STEP_MARGIN
+
+    base = positive("base", base, "s")
+    margin = STEP_MARGIN if margin is None else positive("margin", margin, "")
+    y = model.initial_state() if y0 is None else np.ascontiguousarray(y0, dtype=float)
+    bound = model.rk4_step_bound(y, positive("t_end", t_end, "s"))
+    dt = base
+    if bound is not None:
+        for _ in range(20):
+            if dt <= margin * bound[0]:
+                break
+            dt *= 0.5
+    return dt
 
 
 def simulate(
@@ -22,6 +74,8 @@ def simulate(
     rtol: float = 1e-6,
     atol: float = 1e-9,
     max_step: float = 0.01,
+    max_steps: int = DEFAULT_MAX_STEPS,
+    check_step: bool = True,
     y0: np.ndarray | None = None,
     meta: Mapping[str, Any] | None = None,
 ) -> Result:
@@ -44,17 +98,62 @@ def simulate(
         Tolerances of ``"dopri5"`` (atol in the units of each state entry).
     max_step : float, default 0.01
         Largest ``"dopri5"`` step [s].
+    max_steps : int, default 10_000_000
+        Most integrator steps: RK4 refuses a ``dt`` whose grid needs more, DOPRI5 stops
+        with status ``step_limit`` when it reaches them.
+    check_step : bool, default True
+        With RK4, refuse a ``dt`` outside RK4's stability region for the model's fastest
+        linear mode at the start state (estimated by the core from a finite-difference
+        Jacobian in each phase of the controllers' schedule).
     y0 : array or None
         Initial state (length ``model.n_state``); default the model's own.
     meta : mapping, optional
         Stored in ``Result.meta`` alongside the integration settings.
 
+    Returns
+    -------
+    maglev.Result
+        With ``status`` (completed, or what stopped the run and when) and the core's
+        ``diagnostics``; the warnings of :mod:`maglev.warnings` the run deserves are issued
+        and kept in ``Result.warnings``.
+
     Raises
     ------
     maglev.InvalidParameterError
-        For a bad setting, naming it (e.g. ``dt`` ≤ 0).
+        For a bad setting, naming it (e.g. ``dt`` ≤ 0), or a run that cannot be done as
+        asked: a ``dt`` beyond RK4's stability bound, more steps than ``max_steps``, an
+        output too large for memory.
+    KeyboardInterrupt
+        On Ctrl-C during the run (the core polls for signals every 1024 steps).
     """
+    if not isinstance(model, Model):
+        raise InvalidParameterError(
+            f"model = {model!r}: must be a maglev.Model (ModelBuilder.build())"
+        )
+    if not isinstance(method, str) or method not in ("rk4", "dopri5"):
+        raise InvalidParameterError(f'method = {method!r}: must be one of "rk4", "dopri5"')
     dt = positive("dt", dt, "s")
+    t_end = positive("t_end", t_end, "s")
+    rtol = positive("rtol", rtol, "")
+    atol = positive("atol", atol, "")
+    for name, value in (("rtol", rtol), ("atol", atol)):
+        if value >= 1.0:
+            raise InvalidParameterError(f"{name} = {value}: must be < 1")
+    max_step = positive("max_step", max_step, "s")
+    max_steps = count("max_steps", max_steps)
+    if max_steps > 2**63 - 1:
+        raise InvalidParameterError(f"max_steps = {max_steps}: must be < 2**63")
+    if not isinstance(check_step, bool | np.bool_):
+        raise InvalidParameterError(f"check_step = {check_step!r}: must be True or False")
+    if y0 is not None:
+        try:
+            y0 = np.ascontiguousarray(y0, dtype=float)
+        except (TypeError, ValueError):
+            raise InvalidParameterError(f"y0 = {y0!r}: must be an array of reals") from None
+        if y0.shape != (model.n_state,):
+            raise InvalidParameterError(
+                f"y0: must have shape ({model.n_state},) (model.n_state), got {y0.shape}"
+            )
     if output_rate is None:
         output_dt = dt * max(1, round(1e-3 / dt)) if method == "rk4" else 1e-3
     else:
@@ -73,7 +172,9 @@ def simulate(
         rtol=rtol,
         atol=atol,
         max_step=max_step,
-        y0=None if y0 is None else np.ascontiguousarray(y0, dtype=float),
+        max_steps=max_steps,
+        check_step=bool(check_step),
+        y0=y0,
     )
     info = dict(meta or {})
     info.update(t_end=t_end, dt=dt, output_dt=output_dt, method=method)
@@ -98,7 +199,7 @@ def simulate(
             for key, value in raw.items()
         }
         body_names = [body_names[k] for k in order]
-    return Result.from_raw(
+    result = Result.from_raw(
         raw,
         model.magnet_names,
         body_names,
@@ -107,3 +208,6 @@ def simulate(
         element_names=model.element_names,
         state_names=model.state_names,
     )
+    result.model_spec = model.spec
+    issue_warnings(result, method=method, dt=dt)
+    return result

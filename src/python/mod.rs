@@ -13,7 +13,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::multibody::Joint;
-use crate::simulate::{simulate, IntegrationParameters, Method, SimOutput};
+use crate::simulate::{simulate_with, IntegrationParameters, Method, SimOutput};
 use crate::Model;
 
 use errors::run_detached;
@@ -22,6 +22,7 @@ use errors::run_detached;
 #[pyclass(name = "Model", module = "maglev._maglev", frozen)]
 struct PyModel {
     inner: Arc<Model>,
+    spec: String,
 }
 
 #[pymethods]
@@ -29,10 +30,23 @@ impl PyModel {
     /// Builds a model from its JSON spec.
     #[staticmethod]
     fn from_json(py: Python<'_>, spec: String) -> PyResult<Self> {
-        let model = run_detached(py, move || Model::from_json(&spec))?;
+        let (model, spec) = run_detached(py, move || Model::from_json(&spec).map(|m| (m, spec)))?;
         Ok(Self {
             inner: Arc::new(model),
+            spec,
         })
+    }
+
+    /// The JSON description the model was built from (`Model.from_json(spec)` rebuilds it).
+    #[getter]
+    fn spec(&self) -> &str {
+        &self.spec
+    }
+
+    /// Pickles by the JSON description, so models go to worker processes.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let from_json = slf.get_type().getattr("from_json")?;
+        Ok((from_json, (slf.get().spec.clone(),)))
     }
 
     /// Length of the state vector.
@@ -172,10 +186,30 @@ impl PyModel {
         Ok(rate.into_pyarray(py))
     }
 
+    /// RK4's step bound from state `y` over `[0, t_end]`: `(dt_max [s], eigenvalue real
+    /// and imaginary parts [1/s] of the fastest mode, time of its phase [s])`, or `None`.
+    fn rk4_step_bound(
+        &self,
+        py: Python<'_>,
+        y: PyReadonlyArray1<'_, f64>,
+        t_end: f64,
+    ) -> PyResult<Option<(f64, f64, f64, f64)>> {
+        let y = y.as_slice()?.to_vec();
+        let model = Arc::clone(&self.inner);
+        run_detached(py, move || {
+            model.check_state("y", &y)?;
+            crate::error::check_positive("t_end", t_end, "s")?;
+            Ok(
+                crate::simulate::stability::rk4_step_bound(&model, &y, t_end)
+                    .map(|b| (b.dt_max, b.fastest.re, b.fastest.im, b.time)),
+            )
+        })
+    }
+
     /// Runs the model over `[0, t_end]` and returns a dict of NumPy arrays (see
     /// `maglev.result.Result.from_raw`).
     #[pyo3(signature = (*, t_end, dt, output_dt, method="rk4", rtol=1e-6, atol=1e-9,
-                        max_step=0.01, max_steps=100_000_000, y0=None))]
+                        max_step=0.01, max_steps=100_000_000, check_step=true, y0=None))]
     #[allow(clippy::too_many_arguments)]
     fn simulate<'py>(
         &self,
@@ -188,6 +222,7 @@ impl PyModel {
         atol: f64,
         max_step: f64,
         max_steps: u64,
+        check_step: bool,
         y0: Option<PyReadonlyArray1<'py, f64>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let method: Method = method.parse().map_err(errors::to_pyerr)?;
@@ -200,14 +235,28 @@ impl PyModel {
             atol,
             max_step,
             max_steps,
+            check_step,
+            ..IntegrationParameters::default()
         };
         let y0 = y0.map(|a| a.as_slice().map(|s| s.to_vec())).transpose()?;
         let model = Arc::clone(&self.inner);
-        let (out, wall) = run_detached(py, move || {
+        let mut signal: Option<PyErr> = None;
+        let (out, wall) = run_detached(py, || {
             let start = std::time::Instant::now();
-            let out = simulate(&model, &params, y0.as_deref())?;
+            // Ctrl-C: the pending signal's exception (KeyboardInterrupt) ends the run.
+            let mut interrupt = || match Python::attach(|py| py.check_signals()) {
+                Ok(()) => false,
+                Err(e) => {
+                    signal = Some(e);
+                    true
+                }
+            };
+            let out = simulate_with(&model, &params, y0.as_deref(), &mut interrupt)?;
             Ok((out, start.elapsed().as_secs_f64()))
         })?;
+        if let Some(e) = signal {
+            return Err(e);
+        }
         output_dict(py, &self.inner, out, wall)
     }
 }
@@ -266,6 +315,43 @@ fn output_dict<'py>(
         events.append((e.time, e.kind.as_str(), e.element.as_str()))?;
     }
     d.set_item("events", events)?;
+    let status = &out.status;
+    d.set_item(
+        "status",
+        (
+            status.kind(),
+            status.time,
+            status.element.as_str(),
+            status.message.as_str(),
+        ),
+    )?;
+    let g = &out.diagnostics;
+    let diagnostics = PyDict::new(py);
+    diagnostics.set_item(
+        "control_on_time",
+        g.control_on_time.clone().into_pyarray(py),
+    )?;
+    diagnostics.set_item("saturated_time", g.saturated_time.clone().into_pyarray(py))?;
+    diagnostics.set_item(
+        "longest_saturation",
+        g.longest_saturation.clone().into_pyarray(py),
+    )?;
+    diagnostics.set_item("landed_time", g.landed_time.clone().into_pyarray(py))?;
+    diagnostics.set_item("never_lifted", g.never_lifted.clone())?;
+    diagnostics.set_item(
+        "max_penetration",
+        g.max_penetration.clone().into_pyarray(py),
+    )?;
+    diagnostics.set_item("stop_travel", g.stop_travel.clone().into_pyarray(py))?;
+    diagnostics.set_item(
+        "contact_changes",
+        g.contact_changes.clone().into_pyarray(py),
+    )?;
+    diagnostics.set_item("events_dropped", g.events_dropped)?;
+    diagnostics.set_item("fastest_rate", g.fastest_rate)?;
+    diagnostics.set_item("fastest_rate_time", g.fastest_rate_time)?;
+    diagnostics.set_item("stable_step", g.stable_step)?;
+    d.set_item("diagnostics", diagnostics)?;
     d.set_item("n_steps", out.n_steps)?;
     d.set_item("n_rejected", out.n_rejected)?;
     d.set_item("wall_time", wall_time)?;

@@ -4,9 +4,14 @@
 //! (the first stage of the next RK4 step, the last stage of a DOPRI5 step, or an output
 //! sample), so detecting events costs no extra evaluation.
 
+use super::diagnostics::{Diagnostics, DiagnosticsMonitor};
 use crate::model::Model;
 use crate::multibody::{Contact, ElementKind, Joint};
 use crate::state::Workspace;
+
+/// Most events a run keeps; later non-terminal ones are only counted
+/// ([`Diagnostics::events_dropped`]), so a chattering contact cannot exhaust memory.
+pub const MAX_EVENTS: usize = 10_000;
 
 /// What happened.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -32,6 +37,8 @@ pub enum EventKind {
     Unstable,
     /// The step limit was reached; the run stops.
     StepLimit,
+    /// The caller interrupted the run (e.g. Ctrl-C); the run stops.
+    Interrupted,
     /// A magnet's force-table lookup left the table on some axis and was clamped to its
     /// edge (the element names the magnet and the axis, e.g. `front_left.gap`).
     TableRange,
@@ -51,6 +58,7 @@ impl EventKind {
             EventKind::Collision => "collision",
             EventKind::Unstable => "unstable",
             EventKind::StepLimit => "step_limit",
+            EventKind::Interrupted => "interrupted",
             EventKind::TableRange => "table_range",
         }
     }
@@ -62,6 +70,7 @@ impl EventKind {
             EventKind::Collision
                 | EventKind::Unstable
                 | EventKind::StepLimit
+                | EventKind::Interrupted
                 | EventKind::EndOfGuideway
         )
     }
@@ -85,14 +94,43 @@ struct Tracked {
     contact: Contact,
 }
 
-/// Tracks contact states between steps.
+/// The events of a run, at most [`MAX_EVENTS`] of them (terminal ones always).
+struct EventLog {
+    events: Vec<Event>,
+    dropped: u64,
+}
+
+impl EventLog {
+    fn push(&mut self, time: f64, kind: EventKind, element: &str) {
+        if self.events.len() < MAX_EVENTS || kind.is_terminal() {
+            self.events.push(Event {
+                time,
+                kind,
+                element: element.to_string(),
+            });
+        } else {
+            self.dropped += 1;
+        }
+    }
+}
+
+/// Why a run stopped early: the terminal event's element and a sentence.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(crate) struct StopReason {
+    pub(crate) element: String,
+    pub(crate) message: String,
+}
+
+/// Tracks contact states between steps, the run's diagnostics, and why it stopped.
 pub(crate) struct EventMonitor {
     gap_stops: Vec<Tracked>,
     /// Indices of the end-stop elements and their tracked state.
     end_stops: Vec<(usize, Tracked)>,
     /// Each magnet's table axes clamped at the last check.
     table_clamped: Vec<u8>,
-    events: Vec<Event>,
+    log: EventLog,
+    pub(crate) diagnostics: DiagnosticsMonitor,
+    pub(crate) reason: Option<StopReason>,
 }
 
 impl EventMonitor {
@@ -126,7 +164,12 @@ impl EventMonitor {
             gap_stops,
             end_stops,
             table_clamped: vec![0; ws.magnets.len()],
-            events: Vec::new(),
+            log: EventLog {
+                events: Vec::with_capacity(64),
+                dropped: 0,
+            },
+            diagnostics: DiagnosticsMonitor::new(model),
+            reason: None,
         };
         monitor.check_table_range(model, 0.0, ws);
         monitor
@@ -144,11 +187,8 @@ impl EventMonitor {
             if fresh != 0 {
                 for (bit, axis) in [(1u8, "current"), (2, "gap"), (4, "lateral")] {
                     if fresh & bit != 0 {
-                        self.events.push(Event {
-                            time: t,
-                            kind: EventKind::TableRange,
-                            element: format!("{}.{axis}", m.name),
-                        });
+                        self.log
+                            .push(t, EventKind::TableRange, &format!("{}.{axis}", m.name));
                     }
                 }
             }
@@ -156,27 +196,29 @@ impl EventMonitor {
         }
     }
 
-    pub(crate) fn push(&mut self, time: f64, kind: EventKind, element: &str) {
-        self.events.push(Event {
-            time,
-            kind,
-            element: element.to_string(),
-        });
+    /// Records a terminal event and why the run stops there.
+    pub(crate) fn stop(&mut self, time: f64, kind: EventKind, element: &str, message: String) {
+        self.log.push(time, kind, element);
+        if self.reason.is_none() {
+            self.reason = Some(StopReason {
+                element: element.to_string(),
+                message,
+            });
+        }
     }
 
-    /// Reports a contact change over `[t0, t1]` of one tracked stop.
-    #[allow(clippy::too_many_arguments)]
+    /// Reports a contact change over `[t0, t1]` of one tracked stop; returns whether the
+    /// contact changed.
     fn transition(
-        events: &mut Vec<Event>,
-        before: Tracked,
-        after: Tracked,
+        log: &mut EventLog,
+        (before, after): (Tracked, Tracked),
         (t0, t1): (f64, f64),
         (upper, lower): (f64, f64),
         (enter_upper, enter_lower, leave): (EventKind, EventKind, [EventKind; 2]),
         name: &str,
-    ) {
+    ) -> bool {
         if before.contact == after.contact {
-            return;
+            return false;
         }
         let at = |threshold: f64| {
             let span = after.coordinate - before.coordinate;
@@ -187,23 +229,17 @@ impl EventMonitor {
             };
             t0 + w * (t1 - t0)
         };
-        let mut push = |time: f64, kind: EventKind| {
-            events.push(Event {
-                time,
-                kind,
-                element: name.to_string(),
-            })
-        };
         match before.contact {
-            Contact::Landing => push(at(upper), leave[0]),
-            Contact::Rail => push(at(lower), leave[1]),
+            Contact::Landing => log.push(at(upper), leave[0], name),
+            Contact::Rail => log.push(at(lower), leave[1], name),
             Contact::None => {}
         }
         match after.contact {
-            Contact::Landing => push(at(upper), enter_upper),
-            Contact::Rail => push(at(lower), enter_lower),
+            Contact::Landing => log.push(at(upper), enter_upper, name),
+            Contact::Rail => log.push(at(lower), enter_lower, name),
             Contact::None => {}
         }
+        true
     }
 
     /// Checks the state `y` reached at `t1` after a step from `t0`; `ws` must hold the
@@ -216,24 +252,34 @@ impl EventMonitor {
         y: &[f64],
         ws: &Workspace,
     ) -> bool {
-        if y.iter().any(|v| !v.is_finite()) {
-            self.push(t1, EventKind::Unstable, "integrator");
+        if let Some(k) = y.iter().position(|v| !v.is_finite()) {
+            let name = model.layout.names.get(k).map_or("?", String::as_str);
+            self.stop(
+                t1,
+                EventKind::Unstable,
+                "integrator",
+                format!("the state became non-finite ({name} = {})", y[k]),
+            );
             return true;
         }
-        for ((stop, tracked), now) in model
+        if let Some((element, message)) = self.diagnostics.divergence(model, ws) {
+            self.stop(t1, EventKind::Unstable, &element, message);
+            return true;
+        }
+        for (s, ((stop, tracked), now)) in model
             .stops
             .iter()
             .zip(self.gap_stops.iter_mut())
             .zip(&ws.stops)
+            .enumerate()
         {
             let after = Tracked {
                 coordinate: now.gap,
                 contact: now.contact,
             };
-            Self::transition(
-                &mut self.events,
-                *tracked,
-                after,
+            let changed = Self::transition(
+                &mut self.log,
+                (*tracked, after),
                 (t0, t1),
                 (stop.landing_gap, stop.stuck_gap),
                 (
@@ -243,6 +289,9 @@ impl EventMonitor {
                 ),
                 &stop.name,
             );
+            if changed {
+                self.diagnostics.count_contact_change(s);
+            }
             *tracked = after;
         }
         for (k, tracked) in self.end_stops.iter_mut() {
@@ -256,9 +305,8 @@ impl EventMonitor {
                 contact: now.contact,
             };
             Self::transition(
-                &mut self.events,
-                *tracked,
-                after,
+                &mut self.log,
+                (*tracked, after),
                 (t0, t1),
                 (upper, lower),
                 (
@@ -271,36 +319,58 @@ impl EventMonitor {
             *tracked = after;
         }
         self.check_table_range(model, t1, ws);
+        self.diagnostics.update(model, t0, t1, ws);
+        let off_guideway = "left its rail's profile or the alignment (ran off the guideway)";
         for (m, out) in model.magnets.iter().zip(&ws.magnets) {
             if !out.on_rail {
-                self.push(t1, EventKind::EndOfGuideway, &m.name);
+                self.stop(t1, EventKind::EndOfGuideway, &m.name, off_guideway.into());
                 return true;
             }
         }
         for (stop, out) in model.stops.iter().zip(&ws.stops) {
             if !out.on_rail {
-                self.push(t1, EventKind::EndOfGuideway, &stop.name);
+                self.stop(
+                    t1,
+                    EventKind::EndOfGuideway,
+                    &stop.name,
+                    off_guideway.into(),
+                );
                 return true;
             }
         }
         for (body, scratch) in model.tree.bodies.iter().zip(&ws.bodies) {
             if let (Joint::Track(_), Some(section)) = (&body.joint, &scratch.track) {
                 if !section.on_alignment {
-                    self.push(t1, EventKind::EndOfGuideway, &body.name);
+                    self.stop(
+                        t1,
+                        EventKind::EndOfGuideway,
+                        &body.name,
+                        off_guideway.into(),
+                    );
                     return true;
                 }
             }
         }
         for (m, out) in model.magnets.iter().zip(&ws.magnets) {
             if out.min_segment_gap <= 0.0 {
-                self.push(t1, EventKind::Collision, &m.name);
+                self.stop(
+                    t1,
+                    EventKind::Collision,
+                    &m.name,
+                    format!(
+                        "a pole-face segment reached the rail (gap {:.3e} m)",
+                        out.min_segment_gap
+                    ),
+                );
                 return true;
             }
         }
         false
     }
 
-    pub(crate) fn into_events(self) -> Vec<Event> {
-        self.events
+    /// The events in time order, the diagnostics, and why the run stopped (if it did).
+    pub(crate) fn finish(self) -> (Vec<Event>, Diagnostics, Option<StopReason>) {
+        let EventLog { events, dropped } = self.log;
+        (events, self.diagnostics.finish(dropped), self.reason)
     }
 }

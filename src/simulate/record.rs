@@ -3,10 +3,47 @@
 
 use nalgebra::{Rotation3, UnitQuaternion};
 
-use super::events::Event;
+use super::diagnostics::Diagnostics;
+use super::events::{Event, EventKind, StopReason};
 use crate::model::Model;
 use crate::multibody::spatial::angular;
 use crate::state::Workspace;
+
+/// How a run ended: completed, or stopped early by a terminal event.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunStatus {
+    /// The terminal event that stopped the run (`None`: it reached `t_end`).
+    pub stopped_by: Option<EventKind>,
+    /// When the run ended [s].
+    pub time: f64,
+    /// The element concerned (magnet, stop, body, `integrator`, `caller`), or empty.
+    pub element: String,
+    /// What happened, in a sentence (empty when completed).
+    pub message: String,
+}
+
+impl Default for RunStatus {
+    fn default() -> Self {
+        Self {
+            stopped_by: None,
+            time: 0.0,
+            element: String::new(),
+            message: String::new(),
+        }
+    }
+}
+
+impl RunStatus {
+    /// Whether the run reached `t_end`.
+    pub fn completed(&self) -> bool {
+        self.stopped_by.is_none()
+    }
+
+    /// `completed`, or the name of the terminal event.
+    pub fn kind(&self) -> &'static str {
+        self.stopped_by.map_or("completed", |k| k.as_str())
+    }
+}
 
 /// Everything a run produced. Arrays are flat row-major: `(n_samples, width)`.
 #[derive(Debug, Clone, Default)]
@@ -49,8 +86,12 @@ pub struct SimOutput {
     pub body_acceleration: Vec<f64>,
     /// Body angular acceleration, world [rad/s²], `(n, n_bodies, 3)`.
     pub body_angular_acceleration: Vec<f64>,
-    /// Events in time order.
+    /// Events in time order (at most [`super::MAX_EVENTS`] non-terminal ones).
     pub events: Vec<Event>,
+    /// How the run ended.
+    pub status: RunStatus,
+    /// What the core measured during the run.
+    pub diagnostics: Diagnostics,
     /// Accepted steps.
     pub n_steps: u64,
     /// Rejected steps (adaptive methods).
@@ -166,8 +207,30 @@ impl Recorder {
         }
     }
 
-    pub(crate) fn finish(mut self, events: Vec<Event>) -> SimOutput {
+    pub(crate) fn finish(
+        mut self,
+        (events, diagnostics, reason): (Vec<Event>, Diagnostics, Option<StopReason>),
+        t_end: f64,
+    ) -> SimOutput {
+        let terminal = events.iter().rev().find(|e| e.kind.is_terminal());
+        self.out.status = match (terminal, reason) {
+            (Some(e), reason) => {
+                let reason = reason.unwrap_or_default();
+                RunStatus {
+                    stopped_by: Some(e.kind),
+                    time: e.time,
+                    element: e.element.clone(),
+                    message: reason.message,
+                }
+            }
+            (None, _) => RunStatus {
+                stopped_by: None,
+                time: t_end,
+                ..RunStatus::default()
+            },
+        };
         self.out.events = events;
+        self.out.diagnostics = diagnostics;
         self.out.n_steps = self.n_steps;
         self.out.n_rejected = self.n_rejected;
         self.out

@@ -206,15 +206,15 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(
-            e.contains("`g[2]`") && e.contains("strictly increasing"),
+            e.starts_with("g[2] = ") && e.contains("strictly increasing"),
             "{e}"
         );
         let e = Axis::new("g", "m", &[0.0, f64::NAN])
             .unwrap_err()
             .to_string();
-        assert!(e.contains("`g[1]`") && e.contains("finite"), "{e}");
+        assert!(e.starts_with("g[1] = ") && e.contains("finite"), "{e}");
         let e = Axis::new("g", "m", &[0.0]).unwrap_err().to_string();
-        assert!(e.contains("`g`") && e.contains("at least 2"), "{e}");
+        assert!(e.starts_with("g") && e.contains("at least 2"), "{e}");
         // A span that overflows is searched, not uniform.
         assert!(!Axis::new("g", "m", &[-f64::MAX, 0.0, f64::MAX])
             .unwrap()

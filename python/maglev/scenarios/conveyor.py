@@ -75,7 +75,7 @@ from maglev.model import (
 )
 from maglev.result import Result
 from maglev.scenarios.secondary import add_suspended_conveyor
-from maglev.simulation import simulate
+from maglev.simulation import rk4_step, simulate
 from maglev.tables import ForceTable
 
 GRAVITY = 9.80665
@@ -910,7 +910,7 @@ def liftoff_model(
 
 def conveyor_liftoff(
     *,
-    dt: float = 1e-3,
+    dt: float | None = None,
     t_end: float = 10.0,
     output_rate: float | None = None,
     method: str = "rk4",
@@ -929,8 +929,11 @@ def conveyor_liftoff(
 
     Parameters
     ----------
-    dt : float, default 1e-3
-        Step [s] (RK4), first step (dopri5).
+    dt : float or None, default None
+        Step [s] (RK4), first step (dopri5). Default: 1 ms, halved until it lies within
+        :data:`maglev.warnings.STEP_MARGIN` of RK4's stability bound for the model's fastest
+        linear mode (:func:`maglev.simulation.rk4_step`; e.g. 0.5 ms with a secondary
+        suspension, whose guide end stops hold the light magnet bodies).
     t_end : float, default 10.0
         End of the run [s].
     output_rate : float or None
@@ -981,6 +984,8 @@ def conveyor_liftoff(
         "summary_window": (t_up[1] + 1.0, t_down[0]),
         "title": f"Conveyor lift-off, {conveyor.mass:g} kg",
     }
+    if dt is None:
+        dt = rk4_step(model, t_end=t_end) if method == "rk4" else 1e-3
     result = simulate(
         model,
         t_end=t_end,
