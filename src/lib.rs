@@ -7,12 +7,13 @@
 //! - [`model`]: the immutable model, built once from a [`model::ModelSpec`] and validated;
 //! - [`state`]: the flat state vector layout and the per-run [`state::Workspace`];
 //! - [`multibody`]: rigid bodies in joint coordinates (articulated-body algorithm), stops;
-//! - [`magnet`]: gap geometry, force laws, current drivers;
+//! - [`magnet`]: the magnet chain: gap sensor, force laws and tables, coils;
 //! - [`control`]: gap controllers and reference trajectories;
-//! - [`guideway`]: rail frames;
+//! - [`guideway`]: rails, profiles, alignment and track frames;
 //! - [`spline`]: not-a-knot cubic splines, bicubic and tricubic surfaces;
 //! - [`integrate`]: fixed-step RK4 and adaptive Dormand–Prince 5(4) with dense output;
-//! - [`system`]: the assembled equations of motion; [`simulate`]: the time loop.
+//! - [`system`]: the assembled equations of motion; [`simulate`]: the time loop, its
+//!   events, run status and diagnostics, and RK4's step check.
 
 pub mod control;
 pub mod error;

@@ -256,3 +256,15 @@ fn runs_that_cannot_be_done_are_refused_with_what_they_need() {
     let e = simulate(&m, &p, None).unwrap_err().to_string();
     assert!(e.starts_with("dt = ") && e.contains("max_steps"), "{e}");
 }
+
+#[test]
+fn a_non_finite_number_in_a_spec_is_named_by_its_field() {
+    let s = spec(1.0, C0, false).to_string().replace("\"mass\":1.0", "\"mass\":NaN");
+    assert!(s.contains("NaN"), "{s}");
+    let e = Model::from_json(&s).unwrap_err().to_string();
+    assert!(e.contains("field \"mass\" is not finite (got NaN)"), "{e}");
+    let mut big = spec(1.0, C0, false);
+    big["magnets"][0]["n_segments"] = json!(1_000_000_000_000u64);
+    let e = Model::from_json(&big.to_string()).unwrap_err().to_string();
+    assert!(e.starts_with("magnets[m].n_segments = 1000000000000: must be an integer in [1, 1000]"), "{e}");
+}

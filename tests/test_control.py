@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from maglev import InvalidParameterError
 from maglev.control import (
     PdGains,
     Reference,
@@ -338,3 +339,11 @@ def test_liftoff_reference_edges_and_errors():
     ]:
         with pytest.raises(ValueError, match=name):
             liftoff_reference(**kwargs)
+
+
+@pytest.mark.parametrize(
+    "times, values", [(("0",), ("3e-3",)), ((0.0,), (True,)), ((b"0",), (3e-3,))]
+)
+def test_a_reference_of_strings_or_bools_is_refused_not_coerced(times, values):
+    with pytest.raises(InvalidParameterError, match="not strings or bools"):
+        Reference(times, values)

@@ -31,10 +31,7 @@ OUTSIDE_NAMES = ("DESIGN" + ".md", "EMS_VEHICLE" + ".md", "curved_spec" + ".md")
 
 # Lines of the Rust core still citing an outside document, until the core's docs are
 # updated (file, cited name); each entry must still be found, so that it is removed once fixed.
-PENDING = {
-    ("src/magnet/law.rs", "DESIGN" + ".md"),
-    ("src/magnet/law.rs", "EMS_VEHICLE" + ".md"),
-}
+PENDING: set[tuple[str, str]] = set()
 
 TOP_DIRS = ("src/", "python/", "docs/", "tests/", "benches/", "scripts/", "examples/")
 LINK = re.compile(r"!?\[[^\]]*\]\(\s*<?([^)\s>]+)>?(?:\s+\"[^\"]*\")?\s*\)")

@@ -91,10 +91,31 @@ class Model:
         atol: float = 1e-9,
         max_step: float = 0.01,
         max_steps: int = 100_000_000,
+        check_step: bool = True,
         y0: npt.ArrayLike | None = None,
     ) -> dict[str, Any]:
         """Runs over [0, t_end] [s] with the GIL released; returns the raw channel dict
-        read by ``maglev.Result.from_raw``."""
+        read by ``maglev.Result.from_raw``, with ``status`` = (kind, time [s], element,
+        message) and ``diagnostics`` (the core's counters).
+
+        Raises InvalidParameterError for a run that cannot be done as asked: an RK4 ``dt``
+        beyond the stability bound of the fastest linear mode (unless ``check_step`` is
+        False) or whose grid exceeds ``max_steps``, an output over 4 GiB. Polls for signals
+        every 1024 steps: Ctrl-C raises KeyboardInterrupt."""
+
+    def rk4_step_bound(
+        self, y: npt.ArrayLike, t_end: float
+    ) -> tuple[float, float, float, float] | None:
+        """RK4's step bound from state ``y`` over [0, ``t_end``] [s]: ``(dt_max [s], real
+        and imaginary parts [1/s] of the fastest linear mode, time of its phase [s])``, or
+        None if no Jacobian could be formed."""
+
+    @property
+    def spec(self) -> str:
+        """The JSON description the model was built from (``Model.from_json(spec)``
+        rebuilds it; models pickle by it)."""
+
+    def __reduce__(self) -> tuple[Any, tuple[str]]: ...
 
 class Alignment:
     """A guideway alignment compiled from the spec's ``"guideway"`` JSON object (see

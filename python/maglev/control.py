@@ -48,6 +48,11 @@ __all__ = [
 def _matrix(name: str, value, ndim: int = 2) -> np.ndarray:
     """Convert ``value`` to a finite float array of ``ndim`` dimensions or raise ValueError."""
     what = "a real number" if ndim == 0 else f"a real {ndim}-D array"
+    raw = np.asarray(value, dtype=object) if not isinstance(value, np.ndarray) else value
+    if raw.dtype.kind in "USO" and any(
+        isinstance(x, str | bytes | bool) for x in np.ravel(raw).tolist()
+    ):
+        raise InvalidParameterError(f"{name} = {value!r}: must be {what} (not strings or bools)")
     try:
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError) as exc:

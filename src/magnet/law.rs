@@ -13,8 +13,8 @@ use super::table::{CurrentSlice, ForceTable, TableSpec};
 /// Lift, guidance and flux linkage of a magnet (or of one pole-face segment) at one
 /// `(current, gap, lateral)` point, with their first partial derivatives.
 ///
-/// Sign conventions (DESIGN.md): lift is the attraction along the gap normal (positive
-/// towards the rail); guidance is the force on the magnet along its lateral axis (+ left),
+/// Sign conventions (docs/model.md, "Force laws"): lift is the attraction along the gap
+/// normal (positive towards the rail); guidance is the force on the magnet along its lateral axis (+ left),
 /// restoring, so negative for a positive lateral offset; `k_c = −∂F/∂c > 0`,
 /// `k_i = ∂F/∂i > 0`.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -423,8 +423,9 @@ pub(crate) fn clamped_bits(current: bool, gap: bool, lateral: bool) -> u8 {
 }
 
 /// The lateral correction of the EM-PM/EMS law from the overlap permeance
-/// `P ∝ [w − (2/π)(y atan(y/b) − (b/2) ln(1 + y²/b²))] / b` (EMS_VEHICLE.md, with the gap
-/// `b = c + c_pm`): all of lift, guidance and flux linkage from one co-energy
+/// `P ∝ [w − (2/π)(y atan(y/b) − (b/2) ln(1 + y²/b²))] / b` (seed 000, *Consideration of
+/// the Non-linearity of Electromagnet for Dynamic Simulation*, docs/references.md; with the
+/// gap `b = c + c_pm`): all of lift, guidance and flux linkage from one co-energy
 /// `W′ = k a² g / (b w)`, `a = i + i_pm`.
 #[inline]
 fn lateral_correction(s: &mut LawSample, (k, a, b, w, y): (f64, f64, f64, f64, f64)) {

@@ -15,6 +15,9 @@ use crate::multibody::spatial::{rigid_inertia, Transform};
 use crate::multibody::{Body, ElementKind, ForceElement, GapStop, Joint, Marker, Tree};
 use crate::state::{StateAllocator, StateKind, StateLayout};
 
+/// Most pole-face segments a magnet may have: each is a rail lookup in every evaluation.
+pub const MAX_SEGMENTS: usize = 1000;
+
 pub(super) fn build(spec: &ModelSpec) -> Result<Model> {
     let gravity = finite_vector("gravity", &spec.gravity, "m/s²")?;
     let alignment = spec
@@ -126,11 +129,11 @@ pub(super) fn build(spec: &ModelSpec) -> Result<Model> {
         let centre = finite_vector(&format!("{path}.position"), &m.position, "m")?;
         let axis = unit_vector(&format!("{path}.axis"), &m.axis)?;
         let length = check_non_negative(&format!("{path}.length"), m.length, "m")?;
-        if m.n_segments == 0 {
+        if m.n_segments == 0 || m.n_segments > MAX_SEGMENTS {
             return Err(MaglevError::parameter(
                 format!("{path}.n_segments"),
-                0,
-                "an integer >= 1",
+                m.n_segments,
+                format!("an integer in [1, {MAX_SEGMENTS}] (segments per magnet)"),
             ));
         }
         let law = tables.force_law(&format!("{path}.law"), &m.law)?;

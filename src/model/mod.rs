@@ -45,8 +45,7 @@ impl Model {
 
     /// Parses a JSON spec (as written by the Python builder) and builds the model.
     pub fn from_json(json: &str) -> Result<Self> {
-        let spec: ModelSpec =
-            serde_json::from_str(json).map_err(|e| MaglevError::Spec(e.to_string()))?;
+        let spec: ModelSpec = serde_json::from_str(json).map_err(|e| spec_error(json, &e))?;
         Self::from_spec(&spec)
     }
 
@@ -102,4 +101,37 @@ impl Model {
         }
         Ok(())
     }
+}
+
+/// A JSON reader's error with the text around it: a `NaN` or `Infinity` (not JSON numbers)
+/// is named as a non-finite value, so the message says which field held it.
+fn spec_error(json: &str, e: &serde_json::Error) -> MaglevError {
+    let line = json.lines().nth(e.line().saturating_sub(1)).unwrap_or("");
+    let at = e.column().saturating_sub(1).min(line.len());
+    let start = line[..at]
+        .char_indices()
+        .rev()
+        .nth(60)
+        .map_or(0, |(i, _)| i);
+    let end = line[at..]
+        .char_indices()
+        .nth(20)
+        .map_or(line.len(), |(i, _)| at + i);
+    let context = &line[start..end];
+    let rest = &line[at..];
+    let non_finite = ["NaN", "Infinity", "-Infinity", "inf", "nan"]
+        .iter()
+        .any(|t| rest.starts_with(t));
+    let field = line[..at]
+        .rfind("\":")
+        .and_then(|q| line[..q].rfind('"').map(|o| &line[o + 1..q]));
+    let what = match (non_finite, field) {
+        (true, Some(f)) => format!(
+            "field \"{f}\" is not finite (got {})",
+            &rest[..rest.find([',', '}', ']']).unwrap_or(rest.len())]
+        ),
+        (true, None) => "a value is not finite".to_string(),
+        (false, _) => e.to_string(),
+    };
+    MaglevError::Spec(format!("{what}, near `…{context}…`"))
 }
