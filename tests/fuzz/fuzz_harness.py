@@ -501,6 +501,7 @@ def run_isolated(
     os.close(write_fd)
     chunks: list[bytes] = []
     hung = False
+    done = False
     try:
         deadline = start + timeout
         while True:
@@ -515,9 +516,10 @@ def run_isolated(
             if not chunk:
                 break
             chunks.append(chunk)
+        done = True
     finally:
         os.close(read_fd)
-        if hung:
+        if hung or not done:  # timed out, or interrupted (e.g. Ctrl-C): no orphan left
             try:
                 os.kill(pid, signal.SIGKILL)
             except ProcessLookupError:

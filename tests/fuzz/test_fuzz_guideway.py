@@ -170,7 +170,7 @@ ARRAYISH = st.sampled_from([[0.01, -0.01], np.array([0.0, 1e300]), [[0.01]], [],
 
 @pytest.mark.xfail(
     strict=False,
-    reason="fuzz finding F3 (/tmp/notes/fuzz_findings.md): balancing_cant does not check array, "
+    reason="fuzz finding F3: balancing_cant does not check array, "
     "string, None or dict arguments (NumPy's TypeError/ValueError) and overflows with a warning",
 )
 @fuzz(examples=30)
@@ -267,8 +267,8 @@ def psd_names(example):
 
 @pytest.mark.xfail(
     strict=False,
-    reason="fuzz findings F4-F7 (/tmp/notes/fuzz_findings.md): band_variance/versine_variance "
-    "call a non-callable psd; CornerPsd/GermanPsd/RailPsd overflow (OverflowError, RuntimeWarning, "
+    reason="fuzz findings F4-F7: band_variance/versine_variance "
+    "call a non-callable psd; CornerPsd/GermanPsd overflow (OverflowError, RuntimeWarning, "
     "a silent inf); TabulatedPsd lets NumPy's ValueError out; versine_variance's cost grows with "
     "the chord",
 )
