@@ -201,7 +201,29 @@ pub fn simulate_with(
         Method::Rk4 => loop_state.rk4(decimation, &mut y, &mut ws, &mut recorder, &mut monitor),
         Method::Dopri5 => loop_state.dopri5(&mut y, &mut ws, &mut recorder, &mut monitor),
     }
+    if monitor.diverged() {
+        if let Some(e) = monitor.terminal_time() {
+            recorder.discard_from(e);
+        }
+    }
+    if params.method == Method::Rk4 {
+        check_first_contact(model, &mut monitor);
+    }
     Ok(recorder.finish(monitor.finish(), params.t_end))
+}
+
+/// The step bound at the run's first contact after the start (contacts are the stiffest
+/// modes, and a start clear of the stops does not show them).
+fn check_first_contact(model: &Model, monitor: &mut EventMonitor) {
+    let Some((y, t, element)) = monitor.diagnostics.first_contact() else {
+        return;
+    };
+    let name = match element {
+        diagnostics::Element::GapStop(s) => model.stops[s].name.clone(),
+        diagnostics::Element::EndStop(k) => model.elements[k].name.clone(),
+    };
+    let bound = stability::step_bound_in(model, y, &[t]);
+    monitor.diagnostics.set_contact_bound(&name, bound.as_ref());
 }
 
 /// Sample periods must fit the run: at most once per run, and few enough instants.
@@ -266,7 +288,8 @@ fn check_output_size(model: &Model, params: &IntegrationParameters, n: usize) ->
 }
 
 /// RK4: the grid must fit `max_steps`, and `dt` must lie inside the stability region of
-/// the model's fastest linear mode at the start (when `check_step`).
+/// the model's fastest linear mode at the start (when `check_step`; the bound is returned
+/// for the diagnostics either way).
 fn check_rk4_step(
     model: &Model,
     params: &IntegrationParameters,
@@ -285,11 +308,8 @@ fn check_rk4_step(
             ),
         ));
     }
-    if !params.check_step {
-        return Ok(None);
-    }
     let bound = stability::rk4_step_bound(model, y0, params.t_end);
-    if let Some(b) = bound {
+    if let (Some(b), true) = (bound, params.check_step) {
         if params.dt > b.dt_max {
             return Err(MaglevError::parameter(
                 "dt",

@@ -259,12 +259,39 @@ fn runs_that_cannot_be_done_are_refused_with_what_they_need() {
 
 #[test]
 fn a_non_finite_number_in_a_spec_is_named_by_its_field() {
-    let s = spec(1.0, C0, false).to_string().replace("\"mass\":1.0", "\"mass\":NaN");
+    let s = spec(1.0, C0, false)
+        .to_string()
+        .replace("\"mass\":1.0", "\"mass\":NaN");
     assert!(s.contains("NaN"), "{s}");
     let e = Model::from_json(&s).unwrap_err().to_string();
     assert!(e.contains("field \"mass\" is not finite (got NaN)"), "{e}");
     let mut big = spec(1.0, C0, false);
     big["magnets"][0]["n_segments"] = json!(1_000_000_000_000u64);
     let e = Model::from_json(&big.to_string()).unwrap_err().to_string();
-    assert!(e.starts_with("magnets[m].n_segments = 1000000000000: must be an integer in [1, 1000]"), "{e}");
+    assert!(
+        e.starts_with("magnets[m].n_segments = 1000000000000: must be an integer in [1, 1000]"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_section_shorter_than_a_micrometre_is_refused_not_looped_over() {
+    use _maglev::guideway::alignment::{Alignment, Section};
+    let e = Alignment::new(
+        vec![Section::Clothoid {
+            length: 5e-324,
+            curvature_start: 0.0,
+            curvature_end: 0.01,
+            cant_start: 0.0,
+            cant_end: 0.0,
+        }],
+        (0.0, 0.0),
+        0.0,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.starts_with("sections[0].length = 5e-324: must be finite and >= 1e-6 m"),
+        "{e}"
+    );
 }

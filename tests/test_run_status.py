@@ -157,7 +157,8 @@ def test_simulate_refuses_a_step_beyond_rk4s_bound(liftoff, bound):
 def test_a_diverging_run_stops_as_unstable_when_the_gap_leaves_its_bound(liftoff):
     r = run_and_check(maglev.simulate, liftoff, t_end=10.0, dt=0.5, check_step=False)
     assert r.status.kind == "unstable" and not r.status.completed
-    assert r.status.time == 1.5 == r.t[-1]
+    # The state that crossed the bound is not kept: the samples end before it.
+    assert r.status.time == 1.5 and r.t[-1] == 1.0
     assert r.status.element == "front_left"
     assert "beyond any rail's reach (|gap| <= 1 m)" in r.status.message
     assert r.events[-1] == maglev.Event(1.5, "unstable", "front_left")
@@ -167,16 +168,9 @@ def test_a_diverging_run_stops_as_unstable_when_the_gap_leaves_its_bound(liftoff
     before = r.t < r.status.time
     assert np.all(np.abs(r.gap[before]) <= GAP_BOUND)
     assert np.all(np.abs(r.current[before]) <= CURRENT_BOUND_FACTOR * 10.0)
-    assert abs(r.gap[-1, 0]) > GAP_BOUND  # the sample that crossed it
     _check_summary(r)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the run's last sample is the state past the bound (gap 2.9e4 m, current -1.6e9 A "
-    "at t = 1.5 s), kept in Result.current/gap and shown by the summary (means over "
-    "0.75–1.5 s of -8e8 A, |i| max 1601665833 A)",
-)
 def test_a_diverged_state_is_never_reported_as_a_result(liftoff):
     r = run_and_check(maglev.simulate, liftoff, t_end=10.0, dt=0.5, check_step=False)
     assert r.status.kind == "unstable"
@@ -201,7 +195,7 @@ def test_a_diverging_run_in_a_fresh_process_reports_its_status():
     assert out.returncode == 0, out.stderr
     assert "PanicException" not in out.stderr
     kind, time, element, message, n = json.loads(out.stdout)
-    assert (kind, time, element, n) == ("unstable", 1.5, "front_left", 4)
+    assert (kind, time, element, n) == ("unstable", 1.5, "front_left", 3)
     assert "|gap| <= 1 m" in message
 
 
@@ -230,11 +224,6 @@ def test_just_inside_or_outside_the_bound_the_contacts_do_not_chatter(liftoff, b
     np.testing.assert_array_equal(r.diagnostics["contact_changes"], 2)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="with check_step=False the core does not estimate the step bound (diagnostics "
-    "stable_step/fastest_rate NaN), so a step 1.7x past RK4's bound gets no StepSizeWarning",
-)
 def test_a_step_past_the_bound_warns_also_when_not_refused(liftoff):
     r = run_and_check(maglev.simulate, liftoff, t_end=10.0, dt=0.004, check_step=False)
     assert mw.StepSizeWarning in r.caught
@@ -308,12 +297,12 @@ def test_the_cli_exits_0_on_a_completed_run_with_warnings_and_lists_them_once(ca
 def test_a_body_too_light_for_its_stops_stops_early_and_the_summary_gives_no_means():
     r = _lift_off(mass=1)
     assert r.status.kind in ("unstable", "collision"), r.status
-    assert r.status.time < 0.01 and r.status.time == r.t[-1]
+    assert r.status.time < 0.01 and r.t[-1] <= r.status.time
     assert r.status.element in [*MAGNETS, "conveyor"]
     assert mw.IncompleteRunWarning in r.caught
     text = _check_summary(r)
     assert _means_window(text) is None
-    assert "no means: the run ended at 0.0025 s, before the window 3–7 s" in text
+    assert "no means: the run ended at 0.002 s, before the window 3–7 s" in text
     assert "means over 0.00" not in text
 
 
@@ -363,13 +352,6 @@ def _body_on_stop(z: float, *, magnet: bool = False, stuck_gap: float | None = N
     return b.build()
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the block bounces off its stop (RK4 at 1 ms against a 5.6e-5 s contact mode the "
-    "step check does not see from the start state) through the rail and ends 697 m (on the "
-    "skid) or 388 m (dropped 1 mm) above it, status completed, no warning: stop gaps and "
-    "body positions have no divergence bound, only magnets' sensor gaps",
-)
 @pytest.mark.parametrize("z", [-0.005, -0.004], ids=["on_the_skid", "dropped_1mm"])
 def test_a_free_body_thrown_off_its_stop_is_not_a_completed_run(z):
     model = _body_on_stop(z)
@@ -385,8 +367,9 @@ def test_a_free_body_thrown_off_its_stop_is_not_a_completed_run(z):
 
 def test_a_free_body_under_a_stuck_stop_stops_as_unstable_at_the_speed_bound():
     r = run_and_check(maglev.simulate, _body_on_stop(-0.005, stuck_gap=0.001), t_end=10.0)
-    assert r.status.kind == "unstable" and r.status.element == "block"
-    assert "(<= 1000 m/s" in r.status.message
+    # It leaves through the stop's gap bound (|gap| <= 1 m) or the speed bound.
+    assert r.status.kind == "unstable" and r.status.element in ("block", "skid")
+    assert "(<= 1000 m/s" in r.status.message or "(|gap| <= 1 m)" in r.status.message
     assert r.status.time < 0.1
     assert np.all(np.linalg.norm(r.velocity[r.t < r.status.time], axis=1) <= SPEED_BOUND)
 
@@ -500,7 +483,7 @@ def test_fuzz_found_divergences_stop_at_the_bound_they_cross(design, dt, which, 
         maglev.simulate, model, t_end=1.0, dt=dt, output_rate=1 / dt, check_step=False
     )
     assert r.status.kind == "unstable" and r.status.element in MAGNETS
-    assert r.status.time == pytest.approx(when, abs=dt / 2) and r.status.time == r.t[-1]
+    assert r.status.time == pytest.approx(when, abs=dt / 2) and r.t[-1] < r.status.time
     limit = CURRENT_BOUND_FACTOR * conveyor.current_limit
     if which == "current":
         found = re.search(r"\(\|current\| <= (\S+) A\)", r.status.message)

@@ -109,6 +109,31 @@ def run_warnings(result: Result, *, method: str, dt: float) -> list[tuple[type[W
                 f"damped wrongly; use dt <= {mw.STEP_MARGIN * bound:.3g} s",
             )
         )
+    contact_bound = float(d.get("contact_stable_step", math.nan))
+    if method == "rk4" and math.isfinite(contact_bound) and dt > mw.STEP_MARGIN * contact_bound:
+        out.append(
+            (
+                mw.StepSizeWarning,
+                f"dt = {dt:g} s is more than {mw.STEP_MARGIN:g} of RK4's stability bound "
+                f"{contact_bound:.3g} s for the fastest linear mode after the first contact "
+                f"({d.get('contact_element', '')} at t = {d.get('contact_time', math.nan):.4g} "
+                f"s, {d.get('contact_rate', math.nan):.4g} 1/s): the contact is integrated "
+                f"wrongly; use dt <= {mw.STEP_MARGIN * contact_bound:.3g} s",
+            )
+        )
+    clamped: dict[str, list[float]] = {}
+    for e in result.events:
+        if e.kind == "table_range":
+            clamped.setdefault(e.element, []).append(e.time)
+    for element, times in clamped.items():
+        out.append(
+            (
+                mw.TableRangeWarning,
+                f"{element}: the force-table lookup left the table {len(times)} time(s) (first "
+                f"at t = {times[0]:.4g} s) and was clamped to its edge: forces there are the "
+                "edge's, not the magnet's",
+            )
+        )
     return out
 
 

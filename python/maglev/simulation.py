@@ -154,6 +154,11 @@ def simulate(
             raise InvalidParameterError(
                 f"y0: must have shape ({model.n_state},) (model.n_state), got {y0.shape}"
             )
+    if method == "rk4" and t_end / dt > max_steps:
+        raise InvalidParameterError(
+            f"dt = {dt!r}: must be >= t_end / max_steps = {t_end / max_steps:g} s (RK4 would "
+            f"take {t_end / dt:.3g} steps; raise max_steps to allow more)"
+        )
     if output_rate is None:
         output_dt = dt * max(1, round(1e-3 / dt)) if method == "rk4" else 1e-3
     else:

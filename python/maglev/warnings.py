@@ -19,6 +19,8 @@ category                           issued when
                                    bound for the fastest linear mode
 :class:`EventChatterWarning`       a stop changed contact more than :data:`CHATTER_CHANGES`
                                    times
+:class:`TableRangeWarning`         a force-table lookup left the table (``table_range``
+                                   events) and was clamped to its edge
 :class:`IgnoredParameterWarning`   a parameter was given that the configuration ignores
 =================================  =======================================================
 """
@@ -38,6 +40,7 @@ __all__ = [
     "SaturationWarning",
     "StepSizeWarning",
     "StopPenetrationWarning",
+    "TableRangeWarning",
 ]
 
 #: Longest uninterrupted stretch at the command limit, as a fraction of the controller's
@@ -80,6 +83,10 @@ class StepSizeWarning(MaglevWarning):
 
 class EventChatterWarning(MaglevWarning):
     """A contact switched back and forth many times (often a step too large)."""
+
+
+class TableRangeWarning(MaglevWarning):
+    """A force-table lookup left the table and was clamped to its edge."""
 
 
 class IgnoredParameterWarning(MaglevWarning):

@@ -157,11 +157,11 @@ impl Section {
     fn validate(&self, index: usize) -> Result<()> {
         let name = |field: &str| format!("sections[{index}].{field}");
         let length = self.length();
-        if !(length.is_finite() && length > 0.0) {
+        if !(length.is_finite() && length >= MIN_SECTION_LENGTH) {
             return Err(MaglevError::parameter(
                 name("length"),
                 length,
-                "finite and > 0 m",
+                format!("finite and >= {MIN_SECTION_LENGTH:e} m"),
             ));
         }
         let check_curvature = |field: &str, value: f64| {
@@ -365,6 +365,10 @@ pub struct Alignment {
     stations: Vec<(f64, f64, f64)>,
     length: f64,
 }
+
+/// Shortest section [m]: below it a curvature or cant rate over the section has no
+/// meaning (and overflows).
+pub const MIN_SECTION_LENGTH: f64 = 1e-6;
 
 /// Largest spacing [m] of the centre-line samples that seed a projection of a point that
 /// has no track frame to start from.

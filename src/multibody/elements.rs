@@ -5,9 +5,10 @@
 //! at `i`'s origin; the reaction `−F`, `−M` acts on marker `j`'s body at the same world
 //! point, so action and reaction balance in force and in moment.
 
-use nalgebra::{Rotation3, Vector3, Vector6};
+use nalgebra::{Vector3, Vector6};
 
 use super::markers::{Marker, MarkerState};
+use super::spatial::rotation_vector;
 use super::stop::Contact;
 use super::tree::BodyScratch;
 
@@ -135,9 +136,8 @@ impl ForceElement {
                 let w_j = rj.tr_mul(&b.angular_velocity);
                 let d_rate = rj.tr_mul(&(a.velocity - b.velocity)) - w_j.cross(&d);
                 let (theta, theta_rate) = if *rotational {
-                    let rel = Rotation3::from_matrix_unchecked(rj.tr_mul(&a.rotation));
                     (
-                        rel.scaled_axis(),
+                        rotation_vector(&rj.tr_mul(&a.rotation)),
                         rj.tr_mul(&(a.angular_velocity - b.angular_velocity)),
                     )
                 } else {

@@ -186,8 +186,97 @@ pub fn rigid_inertia(mass: f64, com: &Vector3<f64>, inertia_com: &Matrix3<f64>) 
     i
 }
 
+/// The rotation vector `θ·axis` [rad] of a rotation matrix, `θ` in `[0, π]`: the angle
+/// from `atan2(|v|, (tr R − 1)/2)` with `v = vee(R − Rᵀ)/2 = sin θ · axis`, so rounding
+/// that puts the trace past 3 (an `acos` of more than 1) gives a finite small vector.
+/// Near `θ = π` the axis is taken from the symmetric part.
+pub fn rotation_vector(r: &Matrix3<f64>) -> Vector3<f64> {
+    let v = 0.5
+        * Vector3::new(
+            r[(2, 1)] - r[(1, 2)],
+            r[(0, 2)] - r[(2, 0)],
+            r[(1, 0)] - r[(0, 1)],
+        );
+    let sin = v.norm();
+    let cos = 0.5 * (r.trace() - 1.0);
+    let angle = sin.atan2(cos);
+    if sin > 1e-6 || cos > 0.0 {
+        // θ/sin θ → 1 + θ²/6 as θ → 0.
+        let scale = if sin > 1e-12 {
+            angle / sin
+        } else {
+            1.0 + angle * angle / 6.0
+        };
+        return v * scale;
+    }
+    // θ ≈ π: the symmetric part (R + Rᵀ)/2 = cos θ I + (1 − cos θ) a aᵀ gives a aᵀ; its
+    // largest diagonal entry picks the best-conditioned column.
+    let outer = (0.5 * (r + r.transpose()) - Matrix3::identity() * cos) / (1.0 - cos);
+    let k = (0..3)
+        .max_by(|&i, &j| outer[(i, i)].total_cmp(&outer[(j, j)]))
+        .unwrap_or(0);
+    let mut axis = outer.column(k).into_owned();
+    let norm = axis.norm();
+    if norm > 0.0 {
+        axis /= norm;
+    }
+    if axis.dot(&v) < 0.0 {
+        axis = -axis;
+    }
+    axis * angle
+}
+
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn rotation_vectors_round_trip_from_zero_to_pi() {
+        use nalgebra::Rotation3;
+        for (k, angle) in [
+            0.0,
+            1e-14,
+            1e-9,
+            1e-5,
+            0.3,
+            1.0,
+            2.5,
+            3.1,
+            std::f64::consts::PI - 6.5e-7,
+        ]
+        .iter()
+        .enumerate()
+        {
+            let axis = Vector3::new(0.3 + k as f64, -0.7, 0.2 * k as f64 - 0.5).normalize();
+            let r = Rotation3::from_scaled_axis(axis * *angle);
+            let back = rotation_vector(r.matrix());
+            assert!(
+                (back - axis * *angle).norm() <= 1e-12 * angle.max(1.0),
+                "{angle}: {back}"
+            );
+        }
+        // π itself: either sign of the axis is the same rotation.
+        let axis = Vector3::new(1.0, 2.0, -2.0) / 3.0;
+        let back =
+            rotation_vector(Rotation3::from_scaled_axis(axis * std::f64::consts::PI).matrix());
+        assert!((back.norm() - std::f64::consts::PI).abs() < 1e-9);
+        assert!(back.normalize().dot(&axis).abs() > 1.0 - 1e-9);
+    }
+
+    #[test]
+    fn a_rounded_identity_with_its_trace_past_three_gives_a_small_finite_vector() {
+        // The bushing case: nalgebra's acos-based angle is NaN here.
+        let mut r = Matrix3::<f64>::identity();
+        r[(0, 0)] = 1.0 + 2.2e-16;
+        r[(1, 0)] = 4.5e-9;
+        r[(0, 1)] = -4.5e-9;
+        assert!(nalgebra::Rotation3::from_matrix_unchecked(r)
+            .scaled_axis()
+            .x
+            .is_nan());
+        let v = rotation_vector(&r);
+        assert!((v - Vector3::new(0.0, 0.0, 4.5e-9)).norm() < 1e-20, "{v}");
+    }
+
     use super::*;
     use nalgebra::{Rotation3, Vector6};
 

@@ -351,6 +351,10 @@ fn output_dict<'py>(
     diagnostics.set_item("fastest_rate", g.fastest_rate)?;
     diagnostics.set_item("fastest_rate_time", g.fastest_rate_time)?;
     diagnostics.set_item("stable_step", g.stable_step)?;
+    diagnostics.set_item("contact_time", g.contact_time)?;
+    diagnostics.set_item("contact_element", g.contact_element.as_str())?;
+    diagnostics.set_item("contact_stable_step", g.contact_stable_step)?;
+    diagnostics.set_item("contact_rate", g.contact_rate)?;
     d.set_item("diagnostics", diagnostics)?;
     d.set_item("n_steps", out.n_steps)?;
     d.set_item("n_rejected", out.n_rejected)?;

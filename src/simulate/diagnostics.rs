@@ -53,6 +53,15 @@ pub struct Diagnostics {
     /// Largest RK4 step stable for every linear mode at the start [s] (`NaN`: not
     /// estimated).
     pub stable_step: f64,
+    /// When a stop first came into contact after the start [s] (`NaN`: none did).
+    pub contact_time: f64,
+    /// The stop (or end stop) that did.
+    pub contact_element: String,
+    /// Largest RK4 step stable for every linear mode of the state at that first contact
+    /// [s] (`NaN`: no contact, or not estimated).
+    pub contact_stable_step: f64,
+    /// Largest modulus of the stable linear modes at that first contact [1/s].
+    pub contact_rate: f64,
 }
 
 /// Tracks the diagnostics between steps.
@@ -65,6 +74,16 @@ pub(crate) struct DiagnosticsMonitor {
     stretch_start: Vec<f64>,
     /// Largest current each coil can carry [A].
     current_bound: Vec<f64>,
+    /// The state at the first contact after the start (preallocated).
+    contact_state: Vec<f64>,
+    contact_stop: Option<Element>,
+}
+
+/// A gap stop or an end-stop element, by index.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Element {
+    GapStop(usize),
+    EndStop(usize),
 }
 
 /// Whether a magnet's command is at its limit.
@@ -123,6 +142,10 @@ impl DiagnosticsMonitor {
             fastest_rate: f64::NAN,
             fastest_rate_time: f64::NAN,
             stable_step: f64::NAN,
+            contact_time: f64::NAN,
+            contact_element: String::new(),
+            contact_stable_step: f64::NAN,
+            contact_rate: f64::NAN,
         };
         Self {
             out,
@@ -130,6 +153,31 @@ impl DiagnosticsMonitor {
             starts,
             stretch_start: vec![f64::NAN; nm],
             current_bound,
+            contact_state: vec![0.0; model.n_state()],
+            contact_stop: None,
+        }
+    }
+
+    /// Keeps the state `y` at `t` [s] if it is the run's first contact after the start.
+    pub(crate) fn note_contact(&mut self, t: f64, y: &[f64], element: Element) {
+        if self.contact_stop.is_none() {
+            self.contact_state.copy_from_slice(y);
+            self.out.contact_time = t;
+            self.contact_stop = Some(element);
+        }
+    }
+
+    /// The state at the first contact, its time and the element, if one happened.
+    pub(crate) fn first_contact(&self) -> Option<(&[f64], f64, Element)> {
+        self.contact_stop
+            .map(|e| (self.contact_state.as_slice(), self.out.contact_time, e))
+    }
+
+    pub(crate) fn set_contact_bound(&mut self, name: &str, bound: Option<&super::StepBound>) {
+        self.out.contact_element = name.to_string();
+        if let Some(b) = bound {
+            self.out.contact_stable_step = b.dt_max;
+            self.out.contact_rate = b.fastest.norm();
         }
     }
 
@@ -209,6 +257,17 @@ impl DiagnosticsMonitor {
                         "coil current {:.3e} A is far past what its driver delivers \
                          (|current| <= {bound:.3e} A)",
                         out.current
+                    ),
+                ));
+            }
+        }
+        for (stop, out) in model.stops.iter().zip(&ws.stops) {
+            if out.gap.abs() > GAP_BOUND {
+                return Some((
+                    stop.name.clone(),
+                    format!(
+                        "stop gap {:.3e} m is beyond any rail's reach (|gap| <= {GAP_BOUND} m)",
+                        out.gap
                     ),
                 ));
             }

@@ -4,7 +4,7 @@
 //! (the first stage of the next RK4 step, the last stage of a DOPRI5 step, or an output
 //! sample), so detecting events costs no extra evaluation.
 
-use super::diagnostics::{Diagnostics, DiagnosticsMonitor};
+use super::diagnostics::{Diagnostics, DiagnosticsMonitor, Element};
 use crate::model::Model;
 use crate::multibody::{Contact, ElementKind, Joint};
 use crate::state::Workspace;
@@ -117,6 +117,7 @@ impl EventLog {
 /// Why a run stopped early: the terminal event's element and a sentence.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub(crate) struct StopReason {
+    pub(crate) unstable: bool,
     pub(crate) element: String,
     pub(crate) message: String,
 }
@@ -201,10 +202,27 @@ impl EventMonitor {
         self.log.push(time, kind, element);
         if self.reason.is_none() {
             self.reason = Some(StopReason {
+                unstable: kind == EventKind::Unstable,
                 element: element.to_string(),
                 message,
             });
         }
+    }
+
+    /// When the terminal event happened [s], if the run stopped.
+    pub(crate) fn terminal_time(&self) -> Option<f64> {
+        self.log
+            .events
+            .iter()
+            .rev()
+            .find(|e| e.kind.is_terminal())
+            .map(|e| e.time)
+    }
+
+    /// Whether the run was stopped because its state diverged (its last state is not a
+    /// result).
+    pub(crate) fn diverged(&self) -> bool {
+        self.reason.as_ref().is_some_and(|r| r.unstable)
     }
 
     /// Reports a contact change over `[t0, t1]` of one tracked stop; returns whether the
@@ -291,6 +309,9 @@ impl EventMonitor {
             );
             if changed {
                 self.diagnostics.count_contact_change(s);
+                if after.contact != Contact::None {
+                    self.diagnostics.note_contact(t1, y, Element::GapStop(s));
+                }
             }
             *tracked = after;
         }
@@ -304,7 +325,7 @@ impl EventMonitor {
                 coordinate: now.travel,
                 contact: now.contact,
             };
-            Self::transition(
+            let changed = Self::transition(
                 &mut self.log,
                 (*tracked, after),
                 (t0, t1),
@@ -316,6 +337,9 @@ impl EventMonitor {
                 ),
                 &element.name,
             );
+            if changed && after.contact != Contact::None {
+                self.diagnostics.note_contact(t1, y, Element::EndStop(*k));
+            }
             *tracked = after;
         }
         self.check_table_range(model, t1, ws);

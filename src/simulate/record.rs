@@ -200,6 +200,40 @@ impl Recorder {
         }
     }
 
+    /// Drops the samples at or after `t` [s] (a diverged state is not a result).
+    pub(crate) fn discard_from(&mut self, t: f64) {
+        let n = self.out.t.len();
+        let keep = self.out.t.iter().take_while(|&&s| s < t).count();
+        if keep == n {
+            return;
+        }
+        let o = &mut self.out;
+        for buffer in [
+            &mut o.state,
+            &mut o.gap,
+            &mut o.gap_rate,
+            &mut o.current,
+            &mut o.current_ref,
+            &mut o.voltage,
+            &mut o.force,
+            &mut o.guidance_force,
+            &mut o.lateral,
+            &mut o.stop_force,
+            &mut o.element_force,
+            &mut o.element_moment,
+            &mut o.body_position,
+            &mut o.body_quaternion,
+            &mut o.body_velocity,
+            &mut o.body_angular_velocity,
+            &mut o.body_acceleration,
+            &mut o.body_angular_acceleration,
+        ] {
+            let width = buffer.len() / n;
+            buffer.truncate(keep * width);
+        }
+        o.t.truncate(keep);
+    }
+
     /// Records `(t, y)` unless the last sample is already at (or after) `t`.
     pub(crate) fn record_if_new(&mut self, model: &Model, t: f64, y: &[f64], ws: &mut Workspace) {
         if self.last_time() < t {

@@ -79,11 +79,21 @@ pub fn rk4_step_bound(model: &Model, y0: &[f64], t_end: f64) -> Option<StepBound
     switches.push(t_end);
     switches.sort_by(f64::total_cmp);
     switches.dedup();
+    let phases: Vec<f64> = switches
+        .windows(2)
+        .take(8)
+        .map(|pair| 0.5 * (pair[0] + pair[1]))
+        .collect();
+    step_bound_in(model, y0, &phases)
+}
+
+/// The RK4 step bound of `model` at state `y` over the modes of each time in `phases` [s].
+pub fn step_bound_in(model: &Model, y: &[f64], phases: &[f64]) -> Option<StepBound> {
+    let y0 = y;
     let mut ws = model.workspace();
     let mut best: Option<StepBound> = None;
     let mut modes_all: Vec<Complex<f64>> = Vec::new();
-    for pair in switches.windows(2).take(8) {
-        let t = 0.5 * (pair[0] + pair[1]);
+    for &t in phases {
         let Some(modes) = linear_modes(model, t, y0, &mut ws) else {
             continue;
         };
