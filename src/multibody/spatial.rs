@@ -265,14 +265,11 @@ mod tests {
     #[test]
     fn a_rounded_identity_with_its_trace_past_three_gives_a_small_finite_vector() {
         // The bushing case: nalgebra's acos-based angle is NaN here.
-        let mut r = Matrix3::<f64>::identity();
-        r[(0, 0)] = 1.0 + 2.2e-16;
+        let mut r = Matrix3::<f64>::identity() * (1.0 + 4.5e-16);
         r[(1, 0)] = 4.5e-9;
         r[(0, 1)] = -4.5e-9;
-        assert!(nalgebra::Rotation3::from_matrix_unchecked(r)
-            .scaled_axis()
-            .x
-            .is_nan());
+        let theirs = nalgebra::Rotation3::from_matrix_unchecked(r).scaled_axis();
+        assert!(theirs.iter().any(|v| v.is_nan()));
         let v = rotation_vector(&r);
         assert!((v - Vector3::new(0.0, 0.0, 4.5e-9)).norm() < 1e-20, "{v}");
     }
