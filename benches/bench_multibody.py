@@ -10,7 +10,7 @@ bodies on guides, k = 25 kN/m), 10 s lift-off, 100 Hz samples:
    across the breakpoints (1, 2, 7, 8 s).
 2. For each SciPy method, rtol is scanned from 1e-3 to 1e-8 (atol = rtol * 1e-3); the
    loosest rtol whose max |gap - gap_tight| over all samples and corners is <= 1 um is timed.
-3. maglev ``conveyor_liftoff(secondary_stiffness=25e3)`` with RK4 at dt = 1 ms and 0.1 ms, and
+3. maglev ``conveyor_liftoff(secondary_stiffness=25e3)`` with RK4 at dt = 0.5 ms and 0.1 ms, and
    dopri5 at the loosest rtol (same scan) within 1 um.
 4. Max gap error [um], current error [A], wall time, real-time factor and us/step of each;
    the speed ratio of the fastest maglev against the fastest SciPy configuration within 1 um
@@ -100,7 +100,7 @@ def maglev_rows(tight: rs.Solution, repeats: int) -> tuple[list[Row], float]:
         )
 
     rows = []
-    for dt in (1e-3, 1e-4):
+    for dt in (5e-4, 1e-4):  # 1 ms is beyond the guide end stops' RK4 bound (0.84 ms)
         wall, core, r = timed_maglev(lambda dt=dt: liftoff(dt=dt, method="rk4"), repeats)
         bl.check_grid(r, tight.t)
         ge, ce = errors(r.gap, r.current, tight)

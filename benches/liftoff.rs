@@ -26,7 +26,8 @@ fn secondary_model() -> Model {
 
 /// Cost per RK4 step of the 5-body secondary-suspension conveyor against the rigid one.
 fn compare_secondary_with_rigid(rigid: &Model, secondary: &Model) {
-    for dt in [1e-3, 1e-4] {
+    // 0.5 ms: the secondary model's guide end stops need dt <= 0.84 ms (RK4's step check).
+    for dt in [5e-4, 1e-4] {
         let p = params(Method::Rk4, dt);
         let t_rigid = median_time(5, || {
             black_box(simulate(rigid, &p, None).unwrap());
@@ -129,9 +130,36 @@ fn compare_with_handwritten(model: &Model) {
     }
 }
 
+/// What the run's checks cost: the up-front RK4 step check (a finite-difference Jacobian
+/// and its eigenvalues per controller phase) against a whole 10 s run.
+fn report_step_check(name: &str, model: &Model, dt: f64) {
+    let y0 = model.initial_state().to_vec();
+    let t_check = median_time(9, || {
+        black_box(_maglev::simulate::stability::rk4_step_bound(
+            model, &y0, 10.0,
+        ));
+    });
+    let p = params(Method::Rk4, dt);
+    let unchecked = IntegrationParameters {
+        check_step: false,
+        ..p
+    };
+    let t_run = median_time(5, || {
+        black_box(simulate(model, &unchecked, None).unwrap());
+    });
+    println!(
+        "{name}: step check {:.3} ms, a 10 s run at dt={dt:e} {:.2} ms: the check adds {:.2} %",
+        t_check * 1e3,
+        t_run * 1e3,
+        100.0 * t_check / t_run
+    );
+}
+
 fn bench(c: &mut Criterion) {
     let model = model();
     let secondary = secondary_model();
+    report_step_check("rigid conveyor", &model, 1e-3);
+    report_step_check("secondary suspension", &secondary, 5e-4);
     compare_with_handwritten(&model);
     compare_secondary_with_rigid(&model, &secondary);
     let cases = [

@@ -313,7 +313,7 @@ def test_bad_npz_tables_are_named(tmp_path):
     ],
 )
 def test_load_names_a_bad_source(source, fragment):
-    with raises(InvalidParameterError, "force table", fragment):
+    with raises(InvalidParameterError, "force_table = ", fragment):
         ForceTable.load(source)
 
 
@@ -664,7 +664,7 @@ def test_bad_scenario_numbers_are_named(data):
         ({"dt": 0.0}, "dt = 0.0"),
         ({"dt": float("nan")}, "dt = nan"),
         ({"dt": -1e-3}, "dt = -0.001"),
-        ({"dt": 1e-12}, "dt = 1e-12: must be > t_end / 1e10 = 6e-11 s"),
+        ({"dt": 1e-12}, "dt = 1e-12: must be >= t_end / max_steps = 6e-07 s"),
         ({"method": "euler"}, "method = 'euler'"),
         ({"output_rate": 0.0}, "output_rate = 0.0"),
         ({"output_rate": 1e12}, "output_rate = 1000000000000.0 Hz"),
@@ -833,7 +833,7 @@ def test_a_voltage_coil_needs_a_table_with_a_usable_flux_linkage():
 
 @pytest.mark.parametrize("source", ["nope", "nope.csv", "/nonexistent/x.npz", "EMPM_CONVEYOR"])
 def test_scenario_names_a_bad_force_table_source(source):
-    with raises(InvalidParameterError, f"force table {source!r}"):
+    with raises(InvalidParameterError, f"force_table = {source!r}"):
         run_and_check(
             maglev.scenarios.conveyor_liftoff, force_law="table", force_table=source, **SHORT
         )
@@ -904,12 +904,12 @@ def test_digital_takes_numpy_periods_and_matches_the_critical_period(period):
         (["liftoff", "--sample-period", "abc"], "--sample-period: expected a number"),
         (["liftoff", "--sample-period", "100"], "sample_period"),
         (["liftoff", "--sample-delay", "--t-end", "9"], "--sample-delay needs --sample-period"),
-        (["liftoff", "--force-table", "nope"], "force table 'nope'"),
+        (["liftoff", "--force-table", "nope"], "force_table = 'nope'"),
         (["liftoff", "--force-table", "/nonexistent/x.npz"], "no such file"),
         (["liftoff", "--force-law", "bogus"], "invalid choice"),
         (["liftoff", "--coil", "bogus"], "invalid choice"),
         (["liftoff", "--t-end", "1"], "t_end = 1 s: must be >= the end of the landing ramp"),
-        (["table", "nope"], "force table 'nope'"),
+        (["table", "nope"], "force_table = 'nope'"),
         (["table", "/nonexistent/x.csv"], "no such file"),
         (["table", "empm_conveyor", "--gaps", "0"], "--gaps: must be finite and > 0"),
     ],

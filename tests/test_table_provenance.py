@@ -2,6 +2,7 @@
 
 import maglev
 import numpy as np
+import pytest
 
 
 def test_results_carry_the_tables_provenance():
@@ -29,9 +30,10 @@ def test_a_voltage_coil_at_the_tables_current_edge_keeps_its_inductance():
     # 650 kg needs the full 10 A current limit, the packaged table's last current knot: the
     # lookup clamps (a table_range event), and the coil keeps the edge's incremental
     # inductance rather than dividing by a zero slope (which ended the run "unstable").
-    r = maglev.scenarios.conveyor_liftoff(
-        force_law="table", coil="voltage", mass=650.0, dt=1e-4, output_rate=100.0
-    )
+    with pytest.warns(maglev.warnings.TableRangeWarning):
+        r = maglev.scenarios.conveyor_liftoff(
+            force_law="table", coil="voltage", mass=650.0, dt=1e-4, output_rate=100.0
+        )
     kinds = {e.kind for e in r.events}
     assert "unstable" not in kinds
     assert {e.element for e in r.events if e.kind == "table_range"} >= {

@@ -6,7 +6,7 @@
 
 use crate::magnet::{Coil, Magnet};
 use crate::model::Model;
-use crate::multibody::spatial::angular;
+use crate::multibody::spatial::{angular, linear};
 use crate::multibody::Contact;
 use crate::state::{MagnetScratch, Workspace};
 
@@ -273,14 +273,18 @@ impl DiagnosticsMonitor {
             }
         }
         for (body, b) in model.tree.bodies.iter().zip(&ws.bodies) {
-            let speed = b.point_velocity(&nalgebra::Vector3::zeros()).norm();
-            let spin = angular(&b.velocity).norm();
-            if speed > SPEED_BOUND || spin > ANGULAR_SPEED_BOUND {
+            // Norms of body-axis velocities are the world ones; squares spare the roots.
+            let (v, w) = (linear(&b.velocity), angular(&b.velocity));
+            if v.norm_squared() > SPEED_BOUND * SPEED_BOUND
+                || w.norm_squared() > ANGULAR_SPEED_BOUND * ANGULAR_SPEED_BOUND
+            {
                 return Some((
                     body.name.clone(),
                     format!(
-                        "speed {speed:.3e} m/s, angular speed {spin:.3e} rad/s: beyond any \
-                         meaning (<= {SPEED_BOUND} m/s, <= {ANGULAR_SPEED_BOUND} rad/s)"
+                        "speed {:.3e} m/s, angular speed {:.3e} rad/s: beyond any meaning \
+                         (<= {SPEED_BOUND} m/s, <= {ANGULAR_SPEED_BOUND} rad/s)",
+                        v.norm(),
+                        w.norm()
                     ),
                 ));
             }

@@ -38,7 +38,7 @@ import numpy as np
 
 from maglev import _maglev
 from maglev._maglev import InvalidParameterError
-from maglev._validate import choice, finite, non_negative, positive
+from maglev._validate import bounded, choice, finite, finite_array, non_negative, positive, refuse
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -51,6 +51,9 @@ MAX_CLOTHOID_TURN = 100.0
 core's bound on the cost of one evaluation; about 16 turns, far beyond any track)."""
 
 MAX_LENGTH = 1.0e5
+#: Shortest section [m] (the core's ``MIN_SECTION_LENGTH``): below it a curvature or cant rate
+#: over the section has no meaning.
+MIN_SECTION_LENGTH = 1.0e-6
 """Longest alignment [m] (100 km): the core keeps a centre-line sample every metre (for
 projecting points that have no track frame), so its cost grows with the length."""
 
@@ -72,7 +75,7 @@ EVALUATE_COLUMNS = (
 
 # ---- checks ---------------------------------------------------------------------------------
 def _length(name: str, value) -> float:
-    return positive(name, value, "m", high=MAX_LENGTH)
+    return bounded(name, value, "m", MIN_SECTION_LENGTH, MAX_LENGTH)
 
 
 def _curvature(name: str, value) -> float:
@@ -447,8 +450,35 @@ class Alignment:
 
 
 # ---- helpers --------------------------------------------------------------------------------
-def _is_scalar(value) -> bool:
-    return isinstance(value, numbers.Real) or np.ndim(value) == 0
+MAX_BALANCING_SPEED = 1.0e3
+"""Largest |speed| [m/s] of :func:`balancing_cant` (3600 km/h; as :func:`curve`'s ``speed``)."""
+
+GRAVITY_RANGE = (0.1, 100.0)
+"""Accepted ``gravity`` [m/s²] of :func:`balancing_cant` and :func:`curve`: from small moons to
+ten times the Earth's."""
+
+
+def _real_or_array(name: str, value, unit: str, magnitude: float | None = None):
+    """``value`` as a float (a real number, NumPy scalar or 0-d array) or a float ndarray (a
+    sequence or array), finite and within ±``magnitude``; anything else (strings, None,
+    complex, ragged lists …) is refused naming ``name``."""
+    try:
+        ndim = np.ndim(value)
+    except (TypeError, ValueError):  # a ragged nested list
+        raise refuse(name, value, "a real number or an array of real numbers", unit) from None
+    if ndim == 0:
+        if isinstance(value, np.ndarray):
+            value = value[()]
+        return bounded(name, value, unit, magnitude=magnitude)
+    raw = np.asarray(value)
+    if raw.dtype.kind not in "iuf" and not (
+        raw.dtype.kind == "O"
+        and all(isinstance(x, numbers.Real) and not isinstance(x, bool) for x in raw.flat)
+    ):
+        raise refuse(name, value, "real numbers", unit, wrong_type=True)
+    if magnitude is None:
+        return finite_array(name, raw, unit)
+    return finite_array(name, raw, unit, low=-magnitude, high=magnitude)
 
 
 def balancing_cant(curvature, speed, gravity: float = DEFAULT_GRAVITY):
@@ -458,28 +488,41 @@ def balancing_cant(curvature, speed, gravity: float = DEFAULT_GRAVITY):
     Parameters
     ----------
     curvature : float or array_like
-        Curvature ``κ`` [1/m], signed (positive turns left).
+        Curvature ``κ`` [1/m], signed (positive turns left), finite. Where ``κ v²/g``
+        exceeds the float range (``|κ|`` beyond about 1e301 1/m) the cant is ±π/2, its limit.
     speed : float or array_like
-        Speed ``v`` [m/s].
+        Speed ``v`` [m/s], finite and within ±1e3 (:data:`MAX_BALANCING_SPEED`); its sign
+        does not matter. Broadcasts with ``curvature``.
     gravity : float
-        Gravitational acceleration ``g`` [m/s²], > 0; default 9.80665.
+        Gravitational acceleration ``g`` [m/s²], within [0.1, 100] (:data:`GRAVITY_RANGE`);
+        default 9.80665.
 
     Returns
     -------
     float or ndarray
-        Cant ``φ`` [rad]: negative for a left curve (positive φ raises the left side).
+        Cant ``φ`` [rad]: negative for a left curve (positive φ raises the left side); a
+        float if both ``curvature`` and ``speed`` are scalars, else an array of their
+        broadcast shape.
     """
-    g = positive("gravity", gravity, "m/s²")
-    if _is_scalar(curvature) and _is_scalar(speed):
-        k = finite("curvature", float(curvature), "1/m")
-        v = finite("speed", float(speed), "m/s")
-        return -math.atan(k * v * v / g)
-    k = np.asarray(curvature, dtype=float)
-    v = np.asarray(speed, dtype=float)
-    for name, arr, unit in (("curvature", k, "1/m"), ("speed", v, "m/s")):
-        if not np.all(np.isfinite(arr)):
-            raise InvalidParameterError(f"{name}: must be finite [{unit}]")
-    return -np.arctan(k * v * v / g)
+    g = bounded("gravity", gravity, "m/s²", *GRAVITY_RANGE)
+    k = _real_or_array("curvature", curvature, "1/m")
+    v = _real_or_array("speed", speed, "m/s", magnitude=MAX_BALANCING_SPEED)
+    q = v * v / g  # |q| <= 1e7 s²/m
+    if isinstance(k, float) and isinstance(q, float):
+        return -math.atan(k * q)  # a Python float product saturates to ±inf silently
+    try:
+        shape = np.broadcast_shapes(np.shape(k), np.shape(q))
+    except ValueError:
+        raise refuse(
+            "speed",
+            speed,
+            f"a scalar or an array that broadcasts with curvature's shape {np.shape(k)} [m/s]",
+        ) from None
+    kq = np.empty(shape)
+    # only |κ| > 1.8e308 / 1e7 can overflow: the product is then ±inf and its atan ±π/2
+    with np.errstate(over="ignore"):
+        np.multiply(k, q, out=kq)
+    return -np.arctan(kq)
 
 
 def curve(
@@ -525,7 +568,8 @@ def curve(
         (none). The whole curve must be at most :data:`MAX_LENGTH` = 1e5 m long, and each
         clothoid turn at most :data:`MAX_CLOTHOID_TURN` rad (``transition_length/radius``).
     gravity : float
-        Gravitational acceleration [m/s²] for the balancing cant; default 9.80665.
+        Gravitational acceleration [m/s²] for the balancing cant, within [0.1, 100]
+        (:data:`GRAVITY_RANGE`); default 9.80665.
 
     Returns
     -------
@@ -600,6 +644,8 @@ def _as_alignment(value: Any) -> Alignment | None:
 __all__ = [
     "DEFAULT_GRAVITY",
     "EVALUATE_COLUMNS",
+    "GRAVITY_RANGE",
+    "MAX_BALANCING_SPEED",
     "MAX_CLOTHOID_TURN",
     "MAX_LENGTH",
     "Alignment",
