@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from maglev._maglev import InvalidParameterError
+from maglev._validate import refuse
 from maglev.magnet import _CoreLaw
 
 __all__ = ["PACKAGED_TABLES", "ForceTable"]
@@ -368,30 +369,41 @@ class ForceTable(_CoreLaw):
         np.savez(Path(path), provenance=np.array(self.provenance), **arrays)
 
     @classmethod
-    def load(cls, source) -> ForceTable:
+    def load(cls, source, *, name: str = "force_table") -> ForceTable:
         """A table from a packaged name (see :data:`PACKAGED_TABLES`) or a ``.csv`` or
         ``.npz`` file path.
+
+        Parameters
+        ----------
+        source : str or pathlib.Path
+            A packaged table's name or the path of a ``.csv``/``.npz`` file.
+        name : str
+            The parameter named in the error messages; default ``"force_table"``, the
+            keyword of :class:`~maglev.scenarios.ConveyorDesign` and the scenarios, whose
+            value arrives here.
 
         Raises
         ------
         maglev.InvalidParameterError
-            If ``source`` is neither, or the file does not exist.
+            If ``source`` is neither, or the file does not exist, as ``"force_table =
+            'nope': must be ..."``.
         """
+        allowed = (
+            f"the name of a packaged table ({', '.join(PACKAGED_TABLES)}) or the path of a "
+            ".csv or .npz file"
+        )
         if isinstance(source, str) and source in PACKAGED_TABLES:
             return cls.packaged(source)
         if not isinstance(source, str | Path):
-            raise TypeError(
-                f"force table {source!r}: must be a packaged table's name or a .csv/.npz path"
-            )
+            raise refuse(name, source, allowed, wrong_type=True)
         path = Path(source)
         suffix = path.suffix.lower()
         if suffix not in (".csv", ".npz"):
-            raise InvalidParameterError(
-                f"force table {str(source)!r}: not a packaged table "
-                f"({', '.join(PACKAGED_TABLES)}) nor a .csv or .npz file"
+            raise refuse(
+                name, str(source), f"{allowed} (not a packaged table nor a .csv or .npz file)"
             )
         if not path.is_file():
-            raise InvalidParameterError(f"force table {str(source)!r}: no such file")
+            raise refuse(name, str(source), "an existing .csv or .npz file (no such file)")
         return cls.from_csv(path) if suffix == ".csv" else cls.from_npz(path)
 
     @classmethod
