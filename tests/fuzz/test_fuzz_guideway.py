@@ -13,7 +13,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pytest
 from fuzz_harness import check, fuzz, run_isolated
 from fuzz_strategies import fuzzed, log_uniform, mostly, overrides, uniform, valid_only
 from hypothesis import given
@@ -168,11 +167,6 @@ def run_cant(kw):
 ARRAYISH = st.sampled_from([[0.01, -0.01], np.array([0.0, 1e300]), [[0.01]], [], ["a"]])
 
 
-@pytest.mark.xfail(
-    strict=False,
-    reason="fuzz finding F3: balancing_cant does not check array, "
-    "string, None or dict arguments (NumPy's TypeError/ValueError) and overflows with a warning",
-)
 @fuzz(examples=30)
 @given(
     kw=overrides(
@@ -265,13 +259,6 @@ def psd_names(example):
     return names | (set(desc[1]) if isinstance(desc[1], dict) else set())
 
 
-@pytest.mark.xfail(
-    strict=False,
-    reason="fuzz findings F4-F7: band_variance/versine_variance "
-    "call a non-callable psd; CornerPsd/GermanPsd overflow (OverflowError, RuntimeWarning, "
-    "a silent inf); TabulatedPsd lets NumPy's ValueError out; versine_variance's cost grows with "
-    "the chord",
-)
 @fuzz(examples=50)
 @given(
     desc=psd_description(),

@@ -36,7 +36,7 @@ import scipy.fft
 import scipy.integrate
 
 from maglev._maglev import InvalidParameterError
-from maglev._validate import choice, finite, flag, refuse
+from maglev._validate import bounded, choice, finite, finite_array, flag, refuse, show
 
 __all__ = [
     "DEFAULT_A",
@@ -92,6 +92,25 @@ MAX_PROFILE_POINTS = 10_000_000
 MAX_COMPONENTS = 10_000_000
 #: Largest components × points of a "cosines" synthesis (about a minute; "ifft" is cheaper).
 MAX_COSINE_WORK = 10_000_000_000
+#: Corner wavenumbers Ω_c, Ω_r of CornerPsd, RailPsd and GermanPsd lie within [1e-6, 1e6]
+#: rad/m (wavelengths from about 6 µm to 6000 km), so that Ω_c², Ω_r² neither overflow nor
+#: vanish (RailPsd's Ω_r may also be 0).
+MIN_CORNER = 1.0e-6
+MAX_CORNER = 1.0e6
+#: Largest level A [m·rad] of CornerPsd, RailPsd and GermanPsd: σ ≈ 1 m over the default
+#: band, far beyond any guideway (the defaults are 5e-8).
+MAX_LEVEL = 1.0
+#: Largest |start| [m] of a synthesised profile (the grid start + k·spacing must resolve the
+#: spacing; an alignment is at most 1e5 m long).
+MAX_START = 1.0e9
+#: Longest chord [m] of :func:`versine_variance` (a magnet pitch or survey chord is 0.1-30 m).
+MAX_CHORD = 1.0e3
+#: Largest band omega_max [rad/m] of :func:`versine_variance` (a wavelength of about 6 µm).
+MAX_VERSINE_WAVENUMBER = 1.0e6
+#: Largest versine bound [m] of :func:`limit_versine` (the default is 2e-3).
+MAX_VERSINE_BOUND = 1.0
+#: Periods 4π/C of the versine weight integrated directly by :func:`versine_variance`.
+_DIRECT_PERIODS = 8
 
 
 # --------------------------------------------------------------------------------------------
@@ -115,21 +134,76 @@ def _non_negative(name: str, value, unit: str) -> float:
     return v
 
 
+def _level(psd) -> None:
+    """Validates and stores ``A`` [m·rad] of a corner form: finite, > 0 and <= MAX_LEVEL."""
+    object.__setattr__(psd, "A", bounded("A", psd.A, "m·rad", 0.0, MAX_LEVEL, low_open=True))
+
+
+def _corner(name: str, value) -> float:
+    """A corner wavenumber [rad/m] within [MIN_CORNER, MAX_CORNER]."""
+    return bounded(name, value, "rad/m", MIN_CORNER, MAX_CORNER)
+
+
 def _check_two_corners(psd, *, lower_may_be_zero: bool) -> None:
     """Validates and stores ``A`` [m·rad] and the corners ``omega_r < omega_c`` [rad/m] of a
-    two-corner PSD (``omega_r`` ≥ 0 or > 0)."""
-    object.__setattr__(psd, "A", _positive("A", psd.A, "m·rad"))
-    c = _positive("omega_c", psd.omega_c, "rad/m")
+    two-corner PSD: both within [MIN_CORNER, MAX_CORNER] (``omega_r`` may also be 0 if
+    ``lower_may_be_zero``)."""
+    _level(psd)
+    c = _corner("omega_c", psd.omega_c)
     if lower_may_be_zero:
-        r, bound = _non_negative("omega_r", psd.omega_r, "rad/m"), "0 <="
+        r = _real("omega_r", psd.omega_r, "rad/m")
+        if r != 0.0:
+            if not MIN_CORNER <= r <= MAX_CORNER:
+                raise refuse(
+                    "omega_r",
+                    r,
+                    f"0 or finite and >= {MIN_CORNER:g} rad/m and <= {MAX_CORNER:g} rad/m",
+                )
+        bound = "0 <="
     else:
-        r, bound = _positive("omega_r", psd.omega_r, "rad/m"), "0 <"
+        r, bound = _corner("omega_r", psd.omega_r), "0 <"
     if not r < c:
         raise InvalidParameterError(
-            f"omega_r = {r}: must satisfy {bound} omega_r < omega_c = {c} [rad/m]"
+            f"omega_r = {r!r}: must satisfy {bound} omega_r < omega_c = {c!r} [rad/m]"
         )
     object.__setattr__(psd, "omega_c", c)
-    object.__setattr__(psd, "omega_r", r)
+    object.__setattr__(psd, "omega_r", 0.0 if r == 0.0 else r)
+
+
+def _psd(psd):
+    """``psd`` if it is callable (a PSD S(Ω)), else InvalidParameterError naming it."""
+    if not callable(psd):
+        raise refuse("psd", psd, "a callable S(Ω) [m²/(rad/m)] of the wavenumber Ω [rad/m]")
+    return psd
+
+
+def _has_bool(value) -> bool:
+    """Whether a (nested) list or tuple holds a bool, which NumPy would turn into 0.0/1.0."""
+    if isinstance(value, bool | np.bool_):
+        return True
+    return isinstance(value, list | tuple) and any(_has_bool(x) for x in value)
+
+
+def _real_array(name: str, value, unit: str, *, positive: bool = False) -> np.ndarray:
+    """``value`` as a 1-D float array of finite real numbers (> 0 if ``positive``), else
+    InvalidParameterError naming ``name`` (ragged, complex, string or bool entries too)."""
+    try:
+        raw = np.asarray(value) if not isinstance(value, str | bytes) else np.asarray([value])
+    except (TypeError, ValueError):  # a ragged nested list
+        raise refuse(name, value, "a 1-D array of real numbers", unit) from None
+    if (
+        _has_bool(value)
+        or raw.dtype.kind in "cUSbV"
+        or (
+            raw.dtype.kind == "O"
+            and any(isinstance(x, str | bytes | bool | np.bool_ | complex) for x in raw.flat)
+        )
+    ):
+        raise refuse(name, value, "a 1-D array of real numbers", unit, wrong_type=True)
+    a = finite_array(name, raw, unit, low=0.0 if positive else None, low_open=True)
+    if a.ndim != 1:
+        raise refuse(name, value, f"a 1-D array [{unit}], got shape {a.shape}")
+    return a
 
 
 def _integer(name: str, value, minimum: int) -> int:
@@ -231,8 +305,11 @@ def _rng(seed) -> np.random.Generator:
 # Profile
 # --------------------------------------------------------------------------------------------
 def _frozen_array(name: str, value) -> np.ndarray:
-    raw = np.asarray(value) if not isinstance(value, str) else np.asarray([value])
-    if raw.dtype.kind in "USb":
+    try:
+        raw = np.asarray(value) if not isinstance(value, str) else np.asarray([value])
+    except (TypeError, ValueError):  # a ragged nested list
+        raw = np.asarray([None])
+    if raw.dtype.kind in "USbc":
         raise refuse(name, value, "real numbers (not strings or bools)", "m", wrong_type=True)
     try:
         arr = np.array(value, dtype=float)
@@ -483,22 +560,26 @@ class CornerPsd:
     Attributes
     ----------
     A : float
-        Level [m·rad]; default DEFAULT_A = 5e-8 (σ ≈ 0.25 mm over the default band).
+        Level [m·rad], > 0 and <= 1 (:data:`MAX_LEVEL`); default DEFAULT_A = 5e-8 (σ ≈ 0.25
+        mm over the default band).
     omega_c : float
-        Corner wavenumber [rad/m] (> 0); default 2π/10 m ≈ 0.628 (λ_c = 10 m).
+        Corner wavenumber [rad/m], within [1e-6, 1e6] (:data:`MIN_CORNER`,
+        :data:`MAX_CORNER`); default 2π/10 m ≈ 0.628 (λ_c = 10 m).
     """
 
     A: float = DEFAULT_A
     omega_c: float = _OMEGA_C_CORNER
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "A", _positive("A", self.A, "m·rad"))
-        object.__setattr__(self, "omega_c", _positive("omega_c", self.omega_c, "rad/m"))
+        _level(self)
+        object.__setattr__(self, "omega_c", _corner("omega_c", self.omega_c))
 
     def __call__(self, wavenumber):
-        """``S`` [m²/(rad/m)] at ``wavenumber`` Ω [rad/m] (≥ 0; scalar or array)."""
+        """``S`` [m²/(rad/m)] at ``wavenumber`` Ω [rad/m] (≥ 0; scalar or array); at most
+        ``A/Ω_c²`` <= 1e12, and 0 where Ω² overflows (Ω > 1e154)."""
         w, scalar = _wavenumber(wavenumber, allow_zero=True)
-        return _out(self.A / (w**2 + self.omega_c**2), scalar)
+        c2 = self.omega_c**2
+        return _out(_finite_psd(w, lambda: self.A / (w**2 + c2)), scalar)
 
     def variance(self, band=DEFAULT_BAND) -> float:
         """``∫ S dΩ`` over ``band`` [m²]: ``(A/Ω_c)[atan(Ω₂/Ω_c) − atan(Ω₁/Ω_c)]``."""
@@ -518,12 +599,15 @@ class RailPsd:
     Attributes
     ----------
     A : float
-        Level [m·rad]; default DEFAULT_A = 5e-8 (σ ≈ 0.27 mm over the default band).
+        Level [m·rad], > 0 and <= 1 (:data:`MAX_LEVEL`); default DEFAULT_A = 5e-8 (σ ≈ 0.27
+        mm over the default band).
     omega_c : float
-        Upper corner wavenumber [rad/m] (> omega_r); default 8.246 (λ ≈ 0.76 m).
+        Upper corner wavenumber [rad/m] (> omega_r), within [1e-6, 1e6]; default 8.246
+        (λ ≈ 0.76 m).
     omega_r : float
-        Lower corner wavenumber [rad/m] (0 ≤ omega_r < omega_c); default 0.206 (λ ≈ 30 m).
-        Both defaults are the German high-speed corners scaled ×10 in wavenumber.
+        Lower corner wavenumber [rad/m] (0 ≤ omega_r < omega_c), 0 or within [1e-6, 1e6];
+        default 0.206 (λ ≈ 30 m). Both defaults are the German high-speed corners scaled ×10
+        in wavenumber.
     """
 
     A: float = DEFAULT_A
@@ -539,8 +623,9 @@ class RailPsd:
         c2, r2 = self.omega_c**2, self.omega_r**2
 
         def value():
+            # A·[Ω_c²/(Ω² + Ω_c²)]·(1 + Ω_r²/Ω²)/Ω²: 0, not inf/inf, where Ω² overflows
             w2 = w**2
-            return self.A * c2 * (w2 + r2) / (w2 * w2 * (w2 + c2))
+            return self.A * (c2 / (w2 + c2)) * (1.0 + r2 / w2) / w2
 
         return _out(_finite_psd(w, value), scalar)
 
@@ -575,11 +660,14 @@ class GermanPsd:
     Attributes
     ----------
     A : float
-        Level [m·rad]; default DEFAULT_A = 5e-8 (σ ≈ 0.26 mm over the default band).
+        Level [m·rad], > 0 and <= 1 (:data:`MAX_LEVEL`); default DEFAULT_A = 5e-8 (σ ≈ 0.26
+        mm over the default band).
     omega_c : float
-        Upper corner wavenumber [rad/m] (> omega_r); default 8.246 (λ ≈ 0.76 m).
+        Upper corner wavenumber [rad/m] (> omega_r), within [1e-6, 1e6]; default 8.246
+        (λ ≈ 0.76 m).
     omega_r : float
-        Lower corner wavenumber [rad/m] (0 < omega_r < omega_c); default 0.206 (λ ≈ 30 m).
+        Lower corner wavenumber [rad/m] (0 < omega_r < omega_c), within [1e-6, 1e6]; default
+        0.206 (λ ≈ 30 m).
     """
 
     A: float = DEFAULT_A
@@ -590,11 +678,16 @@ class GermanPsd:
         _check_two_corners(self, lower_may_be_zero=False)
 
     def __call__(self, wavenumber):
-        """``S`` [m²/(rad/m)] at ``wavenumber`` Ω [rad/m] (≥ 0; scalar or array)."""
+        """``S`` [m²/(rad/m)] at ``wavenumber`` Ω [rad/m] (≥ 0; scalar or array); at most
+        ``A/Ω_r²`` <= 1e12, and 0 where Ω² overflows."""
         w, scalar = _wavenumber(wavenumber, allow_zero=True)
-        w2 = w**2
         c2, r2 = self.omega_c**2, self.omega_r**2
-        return _out(self.A * c2 / ((w2 + r2) * (w2 + c2)), scalar)
+
+        def value():
+            w2 = w**2
+            return self.A * c2 / ((w2 + r2) * (w2 + c2))
+
+        return _out(_finite_psd(w, value), scalar)
 
     def variance(self, band=DEFAULT_BAND) -> float:
         """``∫ S dΩ`` over ``band`` [m²]: ``A Ω_c²/(Ω_c² − Ω_r²) [ΔT_r/Ω_r − ΔT_c/Ω_c]`` with
@@ -626,11 +719,13 @@ class CyclesPsd:
     def __call__(self, wavenumber):
         """``S`` [m²/(rad/m)] at ``wavenumber`` Ω [rad/m] (≥ 0; scalar or array)."""
         w, scalar = _wavenumber(wavenumber, allow_zero=True)
-        s = np.asarray(self.g(w / _TWO_PI), dtype=float) / _TWO_PI
-        if s.shape != w.shape or not np.all(np.isfinite(s) & (s >= 0.0)):
-            raise InvalidParameterError(
-                "g must return finite values >= 0 [m²/(cycle/m)] of the same shape as f"
-            )
+        out = self.g(w / _TWO_PI)
+        try:
+            s = np.asarray(out, dtype=float) / _TWO_PI
+        except (TypeError, ValueError):
+            s = None
+        if s is None or s.shape != w.shape or not np.all(np.isfinite(s) & (s >= 0.0)):
+            raise refuse("g", self.g, "a G(f) with finite values >= 0 of f's shape [m²/(cycle/m)]")
         return _out(s, scalar)
 
 
@@ -641,25 +736,37 @@ class TabulatedPsd:
     Attributes
     ----------
     wavenumber : (m,) float array
-        Ω [rad/m], strictly increasing, > 0, m ≥ 2. Evaluating outside the table raises.
+        Ω [rad/m], finite, strictly increasing, > 0, m ≥ 2. Evaluating outside the table
+        raises.
     S : (m,) float array
-        S(Ω) [m²/(rad/m)], > 0.
+        S(Ω) [m²/(rad/m)], finite and > 0.
+
+    Both are copied and made read-only; strings, booleans, complex numbers and ragged lists
+    are refused by name.
     """
 
     wavenumber: np.ndarray
     S: np.ndarray
 
     def __post_init__(self) -> None:
-        w = np.array(self.wavenumber, dtype=float)
-        s = np.array(self.S, dtype=float)
-        if w.ndim != 1 or w.size < 2 or s.shape != w.shape:
+        w = np.array(_real_array("wavenumber", self.wavenumber, "rad/m", positive=True))
+        s = np.array(_real_array("S", self.S, "m²/(rad/m)", positive=True))
+        if w.size < 2:
+            raise refuse("wavenumber", self.wavenumber, "at least 2 values", "rad/m")
+        if s.shape != w.shape:
             raise InvalidParameterError(
-                "wavenumber and S must be 1-D arrays of the same length >= 2"
+                f"S has {s.size} values but wavenumber has {w.size}: they must be the same "
+                "length [m²/(rad/m)]"
             )
-        if not (np.all(np.isfinite(w)) and w[0] > 0.0 and np.all(np.diff(w) > 0.0)):
-            raise InvalidParameterError("wavenumber must be finite, > 0, strictly increasing")
-        if not np.all(np.isfinite(s) & (s > 0.0)):
-            raise InvalidParameterError("S must be finite and > 0 [m²/(rad/m)]")
+        bad = np.flatnonzero(~(np.diff(w) > 0.0))
+        if bad.size:
+            i = int(bad[0]) + 1
+            raise refuse(
+                f"wavenumber[{i}]",
+                float(w[i]),
+                f"strictly increasing: > wavenumber[{i - 1}] = {float(w[i - 1])!r}",
+                "rad/m",
+            )
         w.flags.writeable = False
         s.flags.writeable = False
         object.__setattr__(self, "wavenumber", w)
@@ -669,7 +776,12 @@ class TabulatedPsd:
     def from_cycles(cls, f, G) -> TabulatedPsd:
         """From a table in cycles/m: ``f`` [cycle/m], ``G`` [m²/(cycle/m)] → Ω = 2πf,
         S = G/(2π)."""
-        return cls(np.asarray(f, dtype=float) * _TWO_PI, np.asarray(G, dtype=float) / _TWO_PI)
+        f = _real_array("f", f, "cycle/m", positive=True)
+        G = _real_array("G", G, "m²/(cycle/m)", positive=True)
+        top = np.finfo(float).max / _TWO_PI
+        if np.any(f > top):
+            raise refuse("f", float(np.max(f)), f"finite and <= {top:g} cycle/m (2πf finite)")
+        return cls(f * _TWO_PI, G / _TWO_PI)
 
     def __call__(self, wavenumber):
         """``S`` [m²/(rad/m)] at ``wavenumber`` Ω [rad/m], within the table's range."""
@@ -681,20 +793,83 @@ class TabulatedPsd:
         return _out(np.exp(logs), scalar)
 
 
+def _psd_values(psd, w: np.ndarray) -> np.ndarray:
+    """``psd(w)`` [m²/(rad/m)] at the wavenumbers ``w`` as a float array of their shape, or
+    InvalidParameterError naming ``psd`` unless finite and >= 0 everywhere."""
+    out = psd(w)
+    raw = np.asarray(out)
+    ok = raw.shape == w.shape and raw.dtype.kind in "iuf"
+    s = raw.astype(float) if ok else None
+    if ok:
+        bad = np.flatnonzero(~(np.isfinite(s) & (s >= 0.0)))
+        ok = not bad.size
+    if not ok:
+        where = f" (S({float(w[bad[0]])!r}) = {float(s[bad[0]])!r})" if s is not None else ""
+        raise refuse(
+            "psd",
+            psd,
+            f"a vectorised S(Ω) with finite values >= 0 of the wavenumbers' shape{where} "
+            "[m²/(rad/m)]",
+        )
+    return s
+
+
+def _psd_at(psd, w: float) -> float:
+    """``psd(w)`` [m²/(rad/m)] as a float, or InvalidParameterError naming ``psd`` if it is not
+    one finite real number >= 0."""
+    out = psd(w)
+    raw = np.asarray(out)
+    v = float(raw.reshape(-1)[0]) if raw.size == 1 and raw.dtype.kind in "iuf" else math.nan
+    if not (math.isfinite(v) and v >= 0.0):
+        raise refuse(
+            "psd",
+            psd,
+            f"one finite value >= 0 at each wavenumber of the band (S({w!r}) = {show(out)}) "
+            "[m²/(rad/m)]",
+        )
+    return v
+
+
+def _quad(f, a: float, b: float, **kw) -> tuple[float, float]:
+    """``scipy.integrate.quad`` of ``f`` over [a, b] to a relative 1e-10: (value, error
+    estimate). QUADPACK's messages are not warnings here (``full_output``); the callers
+    judge the error estimate."""
+    kw.setdefault("epsabs", 0.0)
+    out = scipy.integrate.quad(f, a, b, epsrel=1e-10, full_output=1, **kw)
+    return float(out[0]), float(out[1])
+
+
+def _converged(value: float, error: float, scale: float, psd, band, what: str) -> float:
+    """``value`` if finite with ``error`` <= 1e-6 of it (or of 1e-6·``scale``, the size of the
+    terms that make it), else InvalidParameterError naming ``psd`` and ``band``."""
+    ok = math.isfinite(value) and math.isfinite(error)
+    if ok and error > 1e-6 * max(abs(value), 1e-6 * scale):
+        ok = False
+    if not ok:
+        raise InvalidParameterError(
+            f"psd = {show(psd)}: {what} over band = {band!r} rad/m did not converge "
+            f"(quadrature {value:.6g} ± {error:.3g} m²); S(Ω) must be finite and piecewise "
+            "smooth in the band [m²/(rad/m)]"
+        )
+    return value
+
+
 def band_variance(psd, band=DEFAULT_BAND) -> float:
     """Variance ``∫ S(Ω) dΩ`` of ``psd`` over ``band`` (omega_min, omega_max) [rad/m], in [m²].
 
-    Uses the PSD's closed form ``variance(band)`` when it has one, else adaptive quadrature
-    over ln Ω.
+    ``psd`` is a callable S(Ω) [m²/(rad/m)]. Uses the PSD's closed form ``variance(band)``
+    when it has one, else adaptive quadrature over ln Ω (to a relative 1e-10; a PSD for
+    which it does not converge to 1e-6, or that is not finite and >= 0, is refused by name).
     """
+    _psd(psd)
     lo, hi = _band(band)
     exact = getattr(psd, "variance", None)
     if callable(exact):
         return float(exact((lo, hi)))
-    value, _ = scipy.integrate.quad(
-        lambda u: float(psd(math.exp(u))) * math.exp(u), math.log(lo), math.log(hi), limit=400
+    value, error = _quad(
+        lambda u: _psd_at(psd, math.exp(u)) * math.exp(u), math.log(lo), math.log(hi), limit=400
     )
-    return float(value)
+    return _converged(value, error, abs(value), psd, (lo, hi), "∫ S dΩ")
 
 
 # --------------------------------------------------------------------------------------------
@@ -777,11 +952,10 @@ def synthesise(
     start : float
         Track coordinate of the first sample [m]; default 0.
     """
-    if not callable(psd):
-        raise InvalidParameterError(f"psd = {psd!r}: must be a callable S(Ω) [m²/(rad/m)]")
+    _psd(psd)
     length = _positive("length", length, "m")
     spacing = _positive("spacing", spacing, "m")
-    start = _real("start", start, "m")
+    start = bounded("start", start, "m", magnitude=MAX_START)
     lo, hi = _band(band)
     if hi > math.pi / spacing:
         raise InvalidParameterError(
@@ -824,13 +998,24 @@ def synthesise(
         )
     rng = _rng(seed)
     x = spacing * np.arange(n, dtype=float)
+    s = start + x
+    if abs(start) > 1e6 * spacing:  # closer to 0, rounding start + x cannot spoil the grid
+        ds = np.diff(s)
+        mean = (s[-1] - s[0]) / (n - 1)
+        if not (np.all(ds > 0.0) and np.all(np.abs(ds - mean) <= 1e-9 * mean)):
+            raise refuse(
+                "start",
+                start,
+                f"within ±{1e6 * spacing:g} m with spacing = {spacing:g} m (start + k·spacing "
+                "must resolve the spacing to 1e-9)",
+            )
 
     if method == "cosines":
         dw = (hi - lo) / n_components
         phase = rng.uniform(0.0, _TWO_PI, n_components)
         offset = rng.uniform(0.0, 1.0, n_components) if jitter else 0.5
         w = lo + (np.arange(n_components) + offset) * dw
-        amp = np.sqrt(2.0 * np.asarray(psd(w), dtype=float) * dw)
+        amp = math.sqrt(2.0 * dw) * np.sqrt(_psd_values(psd, w))
         z = _cosine_sum(amp, w, phase, spacing, n)
     else:
         target = (hi - lo) / n_components
@@ -842,13 +1027,13 @@ def synthesise(
         keep = (weight > 0.0) & (m > 0) & (m <= m_fft // 2)
         m, w, weight = m[keep], w[keep], weight[keep]
         phase = rng.uniform(0.0, _TWO_PI, m.size)
-        amp = np.sqrt(2.0 * np.asarray(psd(w), dtype=float) * weight)
+        amp = np.sqrt(2.0 * weight) * np.sqrt(_psd_values(psd, w))
         spectrum = np.zeros(m_fft, dtype=complex)
         spectrum[m] = amp * np.exp(1j * phase)
         z = scipy.fft.ifft(spectrum, norm="forward").real[:n]
     if not np.all(np.isfinite(z)):
         raise InvalidParameterError("psd returned non-finite values in the band")
-    return Profile(start + x, z)
+    return Profile(s, z)
 
 
 # --------------------------------------------------------------------------------------------
@@ -913,19 +1098,67 @@ def versine(profile: Profile, chord: float = DEFAULT_CHORD) -> np.ndarray:
 def versine_variance(psd, chord: float = DEFAULT_CHORD, band=DEFAULT_BAND) -> float:
     """Expected variance of the versine [m²]: ``∫ S(Ω) (1 − cos(ΩC/2))² dΩ`` over ``band``.
 
-    ``psd`` as for :func:`synthesise`; ``chord`` C [m], default 1.0; ``band`` [rad/m],
-    default DEFAULT_BAND. Numerical quadrature.
+    Parameters
+    ----------
+    psd : callable
+        ``S(Ω)`` [m²/(rad/m)], as for :func:`synthesise`.
+    chord : float
+        Chord C [m], > 0 and <= 1e3 (:data:`MAX_CHORD`); default 1.0.
+    band : (float, float)
+        (omega_min, omega_max) [rad/m], 0 < omega_min < omega_max <= 1e6
+        (:data:`MAX_VERSINE_WAVENUMBER`); default DEFAULT_BAND.
+
+    The weight ``(1 − cos x)²``, ``x = ΩC/2``, has a period 4π/C in Ω. Over the first
+    ``8`` periods (where ``x`` is small and the weight ≈ x⁴/4) the integrand is integrated
+    as it is, period by period; beyond, as ``(3/2) ∫S − 2 ∫S cos(ΩC/2) + ½ ∫S cos(ΩC)`` with
+    QUADPACK's Fourier-weighted rule, whose cost does not grow with the number of periods.
+    Relative accuracy about 1e-8; a PSD for which the quadrature does not converge is
+    refused by name.
     """
-    chord = _positive("chord", chord, "m")
+    _psd(psd)
+    chord = bounded("chord", chord, "m", 0.0, MAX_CHORD, low_open=True)
     lo, hi = _band(band)
-    periods = max(1, math.ceil((hi - lo) * chord / (4.0 * math.pi)))
-    value, _ = scipy.integrate.quad(
-        lambda w: float(psd(w)) * (1.0 - math.cos(0.5 * w * chord)) ** 2,
-        lo,
-        hi,
-        limit=max(200, 50 * periods),
-    )
-    return float(value)
+    if hi > MAX_VERSINE_WAVENUMBER:
+        raise refuse(
+            "band omega_max",
+            hi,
+            f"<= {MAX_VERSINE_WAVENUMBER:g} rad/m (a wavelength of {_TWO_PI / hi:.3g} m)",
+        )
+    period = 2.0 * _TWO_PI / chord
+    split = min(hi, max(lo, _DIRECT_PERIODS * period))
+    terms, errors = [], []
+    if split > lo:
+        k = range(math.floor(lo / period) + 1, math.ceil(split / period))
+        points = [j * period for j in k if lo < j * period < split]
+        value, error = _quad(
+            lambda w: _psd_at(psd, w) * (1.0 - math.cos(0.5 * w * chord)) ** 2,
+            lo,
+            split,
+            points=points or None,
+            limit=50 * (len(points) + 1),
+        )
+        terms.append(value)
+        errors.append(error)
+    if hi > split:
+        base = band_variance(psd, (split, hi))
+        for weight, w_var in ((-2.0, 0.5 * chord), (0.5, chord)):
+            value, error = _quad(
+                lambda w: _psd_at(psd, w),
+                split,
+                hi,
+                weight="cos",
+                wvar=w_var,
+                limit=200,
+                epsabs=1e-12 * base,
+            )
+            terms.append(weight * value)
+            errors.append(abs(weight) * error)
+        terms.append(1.5 * base)
+        errors.append(1.5e-10 * base)
+    total = math.fsum(terms)
+    scale = math.fsum(abs(t) for t in terms)
+    total = _converged(total, math.fsum(errors), scale, psd, (lo, hi), "the versine variance")
+    return max(total, 0.0)
 
 
 @dataclass(frozen=True)
@@ -964,7 +1197,55 @@ class VersineLimit:
 
 
 def _max_abs_versine(profile: Profile, chord: float) -> float:
-    return float(np.nanmax(np.abs(versine(profile, chord))))
+    """Largest |versine| [m] where the chord fits (see :func:`_check_chord_fits`)."""
+    v = versine(profile, chord)
+    return float(np.max(np.abs(v[np.isfinite(v)])))
+
+
+def _check_chord_fits(profile: Profile, chord: float) -> None:
+    """InvalidParameterError naming ``chord`` unless it is shorter than the profile and some
+    sample has both chord ends inside the profile (a versine point)."""
+    if not chord < profile.length:
+        raise refuse(
+            "chord",
+            chord,
+            f"< the profile's length {profile.length!r} m (a versine needs points where the "
+            "chord fits)",
+        )
+    if not np.any(np.isfinite(versine(profile, chord))):
+        s = profile.s
+        longest = float(np.max(2.0 * np.minimum(s - s[0], s[-1] - s)))
+        raise refuse(
+            "chord",
+            chord,
+            f"<= {longest!r} m on this profile (no sample has both chord ends inside it)",
+        )
+
+
+def _scaled_to(profile: Profile, chord: float, bound: float, raw: float):
+    """``profile`` scaled so that its largest |versine| (``raw`` [m] now) is at most
+    ``bound`` [m] and equal to it to rounding: (scaled profile, factor). The factor is
+    rounded down by a margin that doubles until the rescaled versine, which carries its own
+    rounding (cancellation in z − ½(z₋ + z₊)), no longer exceeds the bound."""
+    factor = bound / raw
+    peak_z = float(np.max(np.abs(profile.z)))
+    if not (math.isfinite(factor) and math.isfinite(factor * peak_z)):
+        raise refuse(
+            "to_bound",
+            True,
+            f"False for this profile: its largest |versine| {raw!r} m cannot be scaled up to "
+            f"bound = {bound!r} m with finite z",
+        )
+    margin = 4.0 * np.finfo(float).eps
+    for _ in range(64):
+        scale = float(factor * (1.0 - margin))
+        scaled = profile.scaled(scale)
+        peak = _max_abs_versine(scaled, chord)
+        if peak <= bound:
+            return scaled, scale
+        factor = scale * bound / peak
+        margin *= 2.0
+    raise refuse("bound", bound, "reachable by scaling this profile")  # pragma: no cover
 
 
 def limit_versine(
@@ -987,11 +1268,13 @@ def limit_versine(
     -------
     "scale" (default)
         Multiply the whole profile by ``bound / max|v|`` if the versine exceeds the bound
-        (versine is linear in z, so the scaled maximum equals the bound; a 4-ulp margin keeps
-        it ≤ bound after rounding). The PSD's *shape* (slopes, corners) and the profile's
-        Gaussian character are kept; only the level falls, by ``scale²`` in S. Deterministic,
-        one synthesis. Chosen as the default because the level A of a rail spectrum is its
-        least-known parameter, while the allowance is a specification that must hold.
+        (versine is linear in z, so the scaled maximum equals the bound to rounding; the
+        factor is rounded down, 4 ulp at first and more if the rescaled versine still exceeds
+        the bound, so that ``max_versine <= bound`` holds exactly). The PSD's *shape*
+        (slopes, corners) and the profile's Gaussian character are kept; only the level
+        falls, by ``scale²`` in S. Deterministic, one synthesis. Chosen as the default
+        because the level A of a rail spectrum is its least-known parameter, while the
+        allowance is a specification that must hold.
     "reject"
         Synthesise from ``psd`` with successive draws of the seed's Generator until a profile
         meets the bound (attempt 1 equals ``synthesise(psd, …, seed=seed)``). Keeps the
@@ -1010,14 +1293,17 @@ def limit_versine(
         ``seed`` are required; ``spacing``, ``band``, ``n_components`` as in
         :func:`synthesise`).
     bound : float
-        Allowed |versine| [m] (> 0); default 2e-3 (seed 001: ±2 mm).
+        Allowed |versine| [m], > 0 and <= 1 (:data:`MAX_VERSINE_BOUND`); default 2e-3
+        (seed 001: ±2 mm).
     chord : float
-        Chord length C [m]; default 1.0.
+        Chord length C [m], at least 2·spacing and shorter than the profile, with at least
+        one sample where both chord ends lie on the profile; default 1.0.
     method : "scale" or "reject"
         See above; default "scale".
     to_bound : bool
-        "scale" only; default False. If True, also scale *up* so that max|v| equals the bound:
-        the roughest rail of this spectral shape that the allowance admits.
+        "scale" only; default False. If True, also scale *up* so that max|v| equals the bound
+        (to rounding, and never above it): the roughest rail of this spectral shape that the
+        allowance admits.
     length : float or None
         Profile length [m] when synthesising.
     spacing : float
@@ -1031,12 +1317,12 @@ def limit_versine(
     max_attempts : int
         "reject" only: profiles to try (≥ 1); default 100.
     """
-    bound = _positive("bound", bound, "m")
+    bound = bounded("bound", bound, "m", 0.0, MAX_VERSINE_BOUND, low_open=True)
     chord = _positive("chord", chord, "m")
     if method not in ("scale", "reject"):
         raise InvalidParameterError(f"method = {method!r}: must be 'scale' or 'reject'")
+    to_bound = flag("to_bound", to_bound)
     max_attempts = _integer("max_attempts", max_attempts, 1)
-    shrink = 1.0 - 4.0 * np.finfo(float).eps
 
     if isinstance(source, Profile):
         if method != "scale":
@@ -1044,6 +1330,7 @@ def limit_versine(
                 "method = 'reject' needs a PSD as source (a given Profile can only be scaled)"
             )
         profile, attempts = source, 0
+        _check_chord_fits(profile, chord)
     else:
         if not callable(source):
             raise InvalidParameterError(
@@ -1059,22 +1346,27 @@ def limit_versine(
             return synthesise(source, length, spacing, band, seed=rng, n_components=n_components)
 
         profile, attempts = draw(), 1
+        _check_chord_fits(profile, chord)  # every draw has the same grid
         if method == "reject":
             while _max_abs_versine(profile, chord) > bound:
                 if attempts >= max_attempts:
-                    sigma = math.sqrt(versine_variance(source, chord, band))
+                    try:
+                        sigma = (
+                            f", versine std ≈ {versine_variance(source, chord, band) ** 0.5:.3g} m"
+                        )
+                    except InvalidParameterError:
+                        sigma = ""
                     raise InvalidParameterError(
                         f"max_attempts = {max_attempts}: no profile met bound = {bound} m "
-                        f"(chord {chord} m, versine std ≈ {sigma:.3g} m); raise max_attempts "
-                        "or bound, lower the PSD level, or use method='scale'"
+                        f"(chord {chord} m{sigma}); raise max_attempts or bound, lower the PSD "
+                        "level, or use method='scale'"
                     )
                 profile, attempts = draw(), attempts + 1
 
     raw = _max_abs_versine(profile, chord)
     scale = 1.0
     if method == "scale" and raw > 0.0 and (raw > bound or to_bound):
-        scale = float(bound / raw * shrink)
-        profile = profile.scaled(scale)
+        profile, scale = _scaled_to(profile, chord, bound, raw)
     return VersineLimit(
         profile=profile,
         method=method,

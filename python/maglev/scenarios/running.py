@@ -40,6 +40,7 @@ from maglev.guideway import (
     synthesise,
 )
 from maglev.guideway.alignment import Alignment
+from maglev.guideway.irregularity import MAX_VERSINE_BOUND
 from maglev.result import Result
 from maglev.scenarios.conveyor import CORNERS, ConveyorDesign, TrackRun
 from maglev.simulation import simulate
@@ -460,8 +461,8 @@ def conveyor_running(
         End of the run [s]; default until the front poles reach the end of the guideway
         (rounded down to 10 ms).
     psd, versine_bound, chord
-        Irregularity PSD (default S = A/Ω², A = 5e-8 m·rad), allowable versine [m] (±2 mm)
-        and its chord [m] (1 m).
+        Irregularity PSD (default S = A/Ω², A = 5e-8 m·rad), allowable versine [m] (±2 mm;
+        > 0 and <= 1 m) and its chord [m] (1 m).
     irregular : bool, default True
         False: smooth rails (no irregularity; the alignment's geometry only).
     dt, output_rate, method, rtol, atol
@@ -525,7 +526,7 @@ def conveyor_running(
         )
     synthesised = measured is None and irregular
     if synthesised:
-        versine_bound = positive("versine_bound", versine_bound, "m")
+        versine_bound = positive("versine_bound", versine_bound, "m", high=MAX_VERSINE_BOUND)
         chord = positive("chord", chord, "m")
         samples = math.floor(length / DEFAULT_SPACING * (1.0 + 1e-12)) + 1
         if samples > SYNTHESIS_MAX_SAMPLES:
