@@ -37,8 +37,25 @@ pub trait Shown {
 }
 
 impl Shown for f64 {
+    /// As Python's `repr`: `0.001`, `1e-05`, `1e+20`, `inf`, `nan`.
     fn shown(&self) -> String {
-        format!("{self:?}")
+        if self.is_nan() {
+            return "nan".into();
+        }
+        if self.is_infinite() {
+            return if *self > 0.0 { "inf" } else { "-inf" }.into();
+        }
+        let text = format!("{self:?}");
+        match text.split_once('e') {
+            Some((mantissa, exponent)) => {
+                let (sign, digits) = match exponent.strip_prefix('-') {
+                    Some(d) => ('-', d),
+                    None => ('+', exponent),
+                };
+                format!("{mantissa}e{sign}{digits:0>2}")
+            }
+            None => text,
+        }
     }
 }
 
@@ -121,5 +138,28 @@ pub fn check_finite(name: &str, value: f64, unit: &str) -> Result<f64> {
             value,
             format!("finite ({unit})"),
         ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Shown;
+
+    #[test]
+    fn floats_are_shown_as_python_writes_them() {
+        for (value, python) in [
+            (0.001, "0.001"),
+            (1e-5, "1e-05"),
+            (1e20, "1e+20"),
+            (1.5e-300, "1.5e-300"),
+            (-2.5, "-2.5"),
+            (0.0, "0.0"),
+            (1e16, "1e+16"),
+            (123456.0, "123456.0"),
+            (f64::NAN, "nan"),
+            (f64::NEG_INFINITY, "-inf"),
+        ] {
+            assert_eq!(value.shown(), python, "{value:?}");
+        }
     }
 }

@@ -338,7 +338,7 @@ fn invalid_tables_are_named() {
     let e = err(&s);
     assert!(
         e.starts_with("magnets[fl].law.flux_linkage[17]")
-            && e.contains("= NaN")
+            && e.contains("= nan")
             && e.contains("current[2]")
             && e.contains("gap[5]"),
         "{e}"

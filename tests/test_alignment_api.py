@@ -129,7 +129,10 @@ def test_alignment_defaults_and_round_trips():
 @pytest.mark.parametrize(
     ("make", "name"),
     [
-        (lambda: Tangent(0.0), r"Tangent\.length = 0\.0: must be finite and >= 1e-06 m and <= 100000 m"),
+        (
+            lambda: Tangent(0.0),
+            r"Tangent\.length = 0\.0: must be finite and >= 1e-06 m and <= 100000 m",
+        ),
         (lambda: Tangent(-1.0), r"Tangent\.length"),
         (lambda: Tangent(math.inf), r"Tangent\.length"),
         (lambda: Tangent(math.nan), r"Tangent\.length"),

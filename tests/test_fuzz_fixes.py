@@ -77,7 +77,7 @@ def test_unreadable_table_files_are_named(tmp_path):
     binary.write_bytes(bytes(range(256)))
     with pytest.raises(InvalidParameterError, match="binary.csv"):
         ForceTable.from_csv(binary)
-    with pytest.raises(TypeError, match="force table 3"):
+    with pytest.raises(TypeError, match="force_table = 3: must be the name of a packaged table"):
         ForceTable.load(3)
 
 

@@ -664,7 +664,7 @@ def test_bad_scenario_numbers_are_named(data):
         ({"dt": 0.0}, "dt = 0.0"),
         ({"dt": float("nan")}, "dt = nan"),
         ({"dt": -1e-3}, "dt = -0.001"),
-        ({"dt": 1e-12}, "dt = 1e-12: must be >= t_end / max_steps = 6e-07 s"),
+        ({"dt": 1e-12}, "dt = 1e-12: must be >= t_end / max_steps = 6e-08 s"),
         ({"method": "euler"}, "method = 'euler'"),
         ({"output_rate": 0.0}, "output_rate = 0.0"),
         ({"output_rate": 1e12}, "output_rate = 1000000000000.0 Hz"),

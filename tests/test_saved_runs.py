@@ -22,27 +22,14 @@ import xarray as xr
 from maglev import InvalidParameterError, Model
 from maglev.control import Reference
 from maglev.io import load, load_model, load_spec, save_result
+from maglev.result import ARRAY_CHANNELS
 from maglev.scenarios import conveyor_liftoff, conveyor_running
 from maglev.scenarios.conveyor import liftoff_model
 
 LIFTOFF = {"t_end": 2.0, "t_up": (0.2, 0.5), "t_down": (1.6, 1.8)}
 DT = 5e-4  # s: within the core's RK4 step check (StepSizeWarning) of the rigid conveyor
 DT_SECONDARY = 2.5e-4  # s: the same for the stiffer modes of the secondary suspension
-MAGNET_CHANNELS = (
-    "t",
-    "gap",
-    "gap_rate",
-    "current",
-    "current_ref",
-    "voltage",
-    "force",
-    "guidance_force",
-    "lateral",
-    "stop_force",
-    "state",
-    "element_force",
-    "element_moment",
-)
+MAGNET_CHANNELS = ARRAY_CHANNELS
 
 
 def run(case: str) -> maglev.Result:

@@ -20,21 +20,12 @@ import numpy as np
 
 from maglev._maglev import InvalidParameterError, Model, __version__
 from maglev.io import FORMAT, FORMAT_VERSION, _model_spec
+from maglev.result import MAGNET_CHANNELS as _MAGNET_CHANNELS
 
 _ENGINE = "h5netcdf"
 #: Key marking a tagged value in the JSON of ``meta`` (see :func:`_Encoder.encode`).
 _TAG = "__maglev__"
 
-_MAGNET_CHANNELS = (
-    "gap",
-    "gap_rate",
-    "current",
-    "current_ref",
-    "voltage",
-    "force",
-    "guidance_force",
-    "lateral",
-)
 _BODY_CHANNELS = (
     "position",
     "quaternion",

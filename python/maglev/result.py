@@ -91,7 +91,8 @@ _DESCRIPTIONS: dict[str, str] = {
     "stop_force": "force of each unilateral stop",
 }
 
-_MAGNET_CHANNELS = (
+#: The per-magnet channels, (n, m) each.
+MAGNET_CHANNELS = (
     "gap",
     "gap_rate",
     "current",
@@ -101,6 +102,9 @@ _MAGNET_CHANNELS = (
     "guidance_force",
     "lateral",
 )
+#: Every array channel of a Result (the per-body ones aside).
+ARRAY_CHANNELS = ("t", *MAGNET_CHANNELS, "stop_force", "state", "element_force", "element_moment")
+_MAGNET_CHANNELS = MAGNET_CHANNELS
 #: Channels a raw dict may lack (older cores, hand-made dicts): zeros then.
 _OPTIONAL_MAGNET_CHANNELS = ("voltage", "guidance_force", "lateral")
 _BODY_CHANNELS = {

@@ -247,21 +247,7 @@ def _nonfinite_paths(value, path: str = "value", depth: int = 0) -> list[str]:
     return []
 
 
-RESULT_CHANNELS = (
-    "t",
-    "gap",
-    "gap_rate",
-    "current",
-    "current_ref",
-    "voltage",
-    "force",
-    "guidance_force",
-    "lateral",
-    "stop_force",
-    "state",
-    "element_force",
-    "element_moment",
-)
+from maglev.result import ARRAY_CHANNELS as RESULT_CHANNELS  # noqa: E402
 
 
 def summarise(value) -> dict:

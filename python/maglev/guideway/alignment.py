@@ -51,11 +51,12 @@ MAX_CLOTHOID_TURN = 100.0
 core's bound on the cost of one evaluation; about 16 turns, far beyond any track)."""
 
 MAX_LENGTH = 1.0e5
-#: Shortest section [m] (the core's ``MIN_SECTION_LENGTH``): below it a curvature or cant rate
-#: over the section has no meaning.
-MIN_SECTION_LENGTH = 1.0e-6
 """Longest alignment [m] (100 km): the core keeps a centre-line sample every metre (for
 projecting points that have no track frame), so its cost grows with the length."""
+
+MIN_SECTION_LENGTH = 1.0e-6
+"""Shortest section [m] (the core's ``MIN_SECTION_LENGTH``): below it a curvature or cant rate
+over the section has no meaning."""
 
 _HALF_PI = 0.5 * math.pi
 
