@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 import re
 
+import maglev
 import numpy as np
 import pytest
 from maglev import InvalidParameterError
@@ -198,3 +199,13 @@ def test_f10_synthesise_bounds_start_by_name():
     q = gw.synthesise(psd, 20.0, seed=1)
     assert p.is_uniform and p.s[0] == 1e4
     np.testing.assert_array_equal(p.z, q.z)
+
+
+def test_f11_a_dopri5_run_that_cannot_fit_max_steps_is_refused_up_front():
+    """F11: ``max_step=1e-300`` (or 1e-9 over 1000 s) spent the whole step budget (~10 s)
+    before stopping as ``step_limit``; the budget it needs is known up front."""
+    model = maglev.scenarios.liftoff_model()[0]
+    with pytest.raises(maglev.InvalidParameterError, match=r"^max_step = 1e-09: must be >= t_end"):
+        maglev.simulate(model, t_end=0.5, dt=1e-3, method="dopri5", max_step=1e-9)
+    with pytest.raises(maglev.InvalidParameterError, match=r"^rtol = 1e-300: must be >= 1e-13"):
+        maglev.simulate(model, t_end=0.5, method="dopri5", rtol=1e-300)

@@ -84,9 +84,10 @@ def _wait_for(child: subprocess.Popen, line: str, timeout: float = 60.0) -> None
         pytest.fail(f"the child printed {got!r} instead of {line!r}; stderr:\n{err}")
 
 
-def _interrupt(child: subprocess.Popen) -> tuple[float, str, str]:
-    """Sends SIGINT 0.5 s after the run started; the monotonic send time and the output."""
-    time.sleep(0.5)
+def _interrupt(child: subprocess.Popen, delay: float = 0.5) -> tuple[float, str, str]:
+    """Sends SIGINT ``delay`` [s] after the run started; the monotonic send time and the
+    output."""
+    time.sleep(delay)
     sent = time.monotonic()
     os.kill(child.pid, signal.SIGINT)
     try:
@@ -128,7 +129,9 @@ def test_ctrl_c_stops_the_command_line_with_exit_code_130():
     )
     child = _start(["-c", code])
     _wait_for(child, "started")
-    _, out, err = _interrupt(child)
+    # The command designs the controller and checks the step before its 13 s run: 3 s in,
+    # the run is under way even on a loaded machine.
+    _, out, err = _interrupt(child, delay=3.0)
     assert child.returncode == 130, (out, err)
     assert err == "maglev liftoff: interrupted\n"
     assert out == ""  # no summary of a run that was cut short

@@ -404,7 +404,9 @@ def test_a_non_finite_state_stops_as_unstable():
 
 
 def test_dopri5_at_its_step_limit_stops_early_and_says_so(liftoff):
-    r = run_and_check(maglev.simulate, liftoff, t_end=10.0, method="dopri5", max_steps=100)
+    r = run_and_check(
+        maglev.simulate, liftoff, t_end=10.0, method="dopri5", max_step=1.0, max_steps=100
+    )
     assert r.status.kind == "step_limit" and r.status.element == "integrator"
     assert r.n_steps == 100 and 0.0 < r.status.time == r.t[-1] < 10.0
     assert r.status.message.startswith("max_steps = 100 steps taken before t_end")

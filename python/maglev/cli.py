@@ -1412,11 +1412,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     command = _command_of(argv)
     try:
         parser = _parser(command if command in {c.name for c in COMMANDS} else None)
+        args = parser.parse_args(argv)
     except ImportError as exc:
         if "_maglev" not in str(exc):
             raise
         return _no_core(command, exc)
-    args = parser.parse_args(argv)
+    except KeyboardInterrupt:
+        print(f"maglev {command or ''}: interrupted".replace("  ", " "), file=sys.stderr)
+        return 130
     try:
         return _run(args)
     except ImportError as exc:

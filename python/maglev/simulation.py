@@ -154,6 +154,16 @@ def simulate(
             raise InvalidParameterError(
                 f"y0: must have shape ({model.n_state},) (model.n_state), got {y0.shape}"
             )
+    if method == "dopri5" and t_end / max_step > max_steps:
+        raise InvalidParameterError(
+            f"max_step = {max_step!r}: must be >= t_end / max_steps = {t_end / max_steps:g} s "
+            f"(DOPRI5 would take at least {t_end / max_step:.3g} steps; raise max_steps to "
+            "allow more)"
+        )
+    if method == "dopri5" and rtol < 1e-13:
+        raise InvalidParameterError(
+            f"rtol = {rtol!r}: must be >= 1e-13 (a tolerance near machine precision cannot be met)"
+        )
     if method == "rk4" and t_end / dt > max_steps:
         raise InvalidParameterError(
             f"dt = {dt!r}: must be >= t_end / max_steps = {t_end / max_steps:g} s (RK4 would "
