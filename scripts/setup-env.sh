@@ -7,7 +7,7 @@
 #
 # Each long step prints a line first, and the build shows cargo's progress (one line per
 # crate compiled). The first build compiles the Rust core and its dependencies with full
-# optimisation (fat LTO): about 3 minutes on a 2-core machine. Later runs rebuild only what
+# optimisation (fat LTO): about 1 minute on a 2-core machine. Later runs rebuild only what
 # changed and take seconds.
 
 REPO_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -27,7 +27,7 @@ export PIP_DISABLE_PIP_VERSION_CHECK=1
 echo "setup-env: installing the pinned tools from requirements-dev.txt into .venv (quick when already installed)" >&2
 "$VENV/bin/python" -m pip install -q -r "$REPO_ROOT/requirements-dev.txt"
 echo "setup-env: building the Rust core and installing maglev (maturin develop --release;" \
-     "the first build takes about 3 minutes on a 2-core machine, later ones seconds)" >&2
+     "the first build takes about 1 minute on a 2-core machine, later ones seconds)" >&2
 # maturin finds the target environment through VIRTUAL_ENV. Not -q: cargo's progress shows.
 VIRTUAL_ENV="$VENV" "$VENV/bin/maturin" develop --release
 echo "setup-env: maglev is installed in $VENV" >&2

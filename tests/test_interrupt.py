@@ -122,16 +122,15 @@ def test_ctrl_c_raises_a_plain_keyboard_interrupt(spec, method, warm):
 
 def test_ctrl_c_stops_the_command_line_with_exit_code_130():
     code = (
-        "import sys\n"
+        "import signal, sys\n"
+        "signal.signal(signal.SIGINT, signal.default_int_handler)  # as in CHILD\n"
         "import maglev.cli, maglev.scenarios\n"
         "print('started', flush=True)\n"
         "sys.exit(maglev.cli.main(['liftoff', '--t-end', '1e4', '--output-rate', '1']))\n"
     )
     child = _start(["-c", code])
     _wait_for(child, "started")
-    # The command designs the controller and checks the step before its 13 s run: 3 s in,
-    # the run is under way even on a loaded machine.
-    _, out, err = _interrupt(child, delay=3.0)
+    _, out, err = _interrupt(child)
     assert child.returncode == 130, (out, err)
     assert err == "maglev liftoff: interrupted\n"
     assert out == ""  # no summary of a run that was cut short
