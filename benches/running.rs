@@ -1,7 +1,9 @@
 //! Benchmark of the conveyor with secondary suspension running at 3 m/s over 30 m of
 //! irregular rail (10 s; saved by `benches/make_data.py` as `data/conveyor_running.json`),
 //! of the same run on flat rails, to measure what the guideway lookups cost, and of the
-//! same run riding a track frame through a canted curve (R = 30 m, `conveyor_running_curve`).
+//! same run riding a track frame through a canted curve (R = 30 m, `conveyor_running_curve`),
+//! and of the nearest-station lookup that starts a rail projection without a track frame,
+//! on a 30 m and a 1 km alignment (the cell index against a scan of every station).
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -69,7 +71,70 @@ fn timed(cases: &[&Case], p: &IntegrationParameters, rounds: usize) -> Vec<(f64,
         .collect()
 }
 
+/// A tangent–arc–tangent alignment of `length` [m] (R = 200 m).
+fn alignment(length: f64) -> _maglev::guideway::alignment::Alignment {
+    use _maglev::guideway::alignment::{Alignment, Section};
+    let third = length / 3.0;
+    Alignment::new(
+        vec![
+            Section::Tangent {
+                length: third,
+                cant: 0.0,
+            },
+            Section::Arc {
+                length: third,
+                curvature: 1.0 / 200.0,
+                cant: 0.0,
+            },
+            Section::Tangent {
+                length: third,
+                cant: 0.0,
+            },
+        ],
+        (0.0, 0.0),
+        0.0,
+    )
+    .expect("a valid alignment")
+}
+
+/// Nanoseconds per nearest-station lookup of points along the alignment, by the cell
+/// index and by the scan, on 30 m and 1 km.
+fn report_station_lookup() {
+    let mut per = Vec::new();
+    for length in [30.0, 1000.0] {
+        let a = alignment(length);
+        let points: Vec<nalgebra::Vector3<f64>> = (0..1000)
+            .map(|k| {
+                let p = a.evaluate(length * k as f64 / 1000.0).unwrap().position;
+                nalgebra::Vector3::new(p.x + 0.3, p.y - 0.4, 0.0)
+            })
+            .collect();
+        let time = |f: &dyn Fn(&nalgebra::Vector3<f64>) -> f64| {
+            let mut runs: Vec<f64> = (0..7)
+                .map(|_| {
+                    let start = Instant::now();
+                    for p in &points {
+                        black_box(f(black_box(p)));
+                    }
+                    start.elapsed().as_secs_f64() / points.len() as f64 * 1e9
+                })
+                .collect();
+            runs.sort_by(f64::total_cmp);
+            runs[3]
+        };
+        let cell = time(&|p| a.nearest_station(p));
+        let scan = time(&|p| a.nearest_station_by_scan(p));
+        println!("nearest station on {length} m: cell index {cell:.1} ns, scan {scan:.1} ns");
+        per.push(cell);
+    }
+    println!(
+        "nearest station: 1 km / 30 m cost ratio {:.2} (cell index; the scan grows with length)",
+        per[1] / per[0]
+    );
+}
+
 fn bench(c: &mut Criterion) {
+    report_station_lookup();
     let running = case(include_str!("data/conveyor_running.json"));
     let flat = case(include_str!("data/conveyor_running_flat.json"));
     let curved = case(include_str!("data/conveyor_running_curve.json"));

@@ -48,6 +48,9 @@
 //! where they step) are the values just after the joint; at `s = length` they are those of
 //! the last section.
 
+use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
 use nalgebra::{Matrix3, Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -363,7 +366,52 @@ pub struct Alignment {
     /// Centre-line samples `(s, x, y)` [m] at most [`STATION_SPACING`] apart, for
     /// [`Alignment::nearest_station`].
     stations: Vec<(f64, f64, f64)>,
+    /// Station indices grouped by the [`STATION_CELL`]-sized square of the plane they lie
+    /// in, cell after cell.
+    cell_stations: Vec<u32>,
+    /// Each occupied cell's range in `cell_stations`.
+    cells: HashMap<(i64, i64), (u32, u32), BuildHasherDefault<CellHasher>>,
     length: f64,
+}
+
+/// A multiplicative hash of a cell's two integer coordinates (the standard SipHash costs
+/// more than the lookup it serves; the keys are not adversarial).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct CellHasher(u64);
+
+impl Hasher for CellHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+
+    fn write_u64(&mut self, value: u64) {
+        self.0 = (self.0.rotate_left(5) ^ value).wrapping_mul(0x517c_c1b7_2722_0a95);
+    }
+
+    fn write_i64(&mut self, value: i64) {
+        self.write_u64(value as u64);
+    }
+}
+
+/// Side of the squares the stations are bucketed in [m]: a nearest station closer than
+/// this to a point lies in the 3 × 3 squares around it.
+pub const STATION_CELL: f64 = 4.0;
+
+/// The cell of a horizontal position.
+#[inline]
+fn station_cell(x: f64, y: f64) -> (i64, i64) {
+    // Saturating casts: a far-off (or non-finite) point lands in an edge cell, and the
+    // lookup falls back to the scan.
+    (
+        (x / STATION_CELL).floor() as i64,
+        (y / STATION_CELL).floor() as i64,
+    )
 }
 
 /// Shortest section [m]: below it a curvature or cant rate over the section has no
@@ -436,20 +484,84 @@ impl Alignment {
         }
         let end = segments[segments.len() - 1].evaluate(sections[sections.len() - 1].length());
         stations.push((s, end.position.x, end.position.y));
+        let mut by_cell: Vec<((i64, i64), u32)> = stations
+            .iter()
+            .enumerate()
+            .map(|(k, &(_, x, y))| (station_cell(x, y), k as u32))
+            .collect();
+        by_cell.sort_unstable();
+        let mut cells = HashMap::default();
+        let mut start = 0;
+        for k in 1..=by_cell.len() {
+            if k == by_cell.len() || by_cell[k].0 != by_cell[start].0 {
+                cells.insert(by_cell[start].0, (start as u32, k as u32));
+                start = k;
+            }
+        }
         Ok(Self {
             sections,
             segments,
             starts,
             stations,
+            cell_stations: by_cell.into_iter().map(|(_, k)| k).collect(),
+            cells,
             length: s,
         })
     }
 
     /// The centre-line sample nearest (horizontally) to world point `r` [m]: its track
-    /// coordinate [m]. A linear scan of samples at most [`STATION_SPACING`] apart — the
-    /// start of a projection for a point without a track frame (bodies under a track frame
-    /// start from its cross-section instead, at no cost).
+    /// coordinate [m] — the start of a projection for a point without a track frame
+    /// (bodies under a track frame start from its cross-section instead, at no cost).
+    /// Samples lie at most [`STATION_SPACING`] apart. The lookup reads the samples in the
+    /// [`STATION_CELL`] square holding `r` (and, unless the best is nearer than that square's
+    /// edges, the 8 around it) from a hash of the occupied squares, so it costs the same on
+    /// any length of guideway; a point farther than a square from the centre line falls back
+    /// to a scan of every sample. Ties go to the first sample, as in the scan.
     pub fn nearest_station(&self, r: &Vector3<f64>) -> f64 {
+        let (cx, cy) = station_cell(r.x, r.y);
+        let mut best = (f64::INFINITY, u32::MAX);
+        let visit = |cell: (i64, i64), best: &mut (f64, u32)| {
+            if let Some(&(a, b)) = self.cells.get(&cell) {
+                for &k in &self.cell_stations[a as usize..b as usize] {
+                    let (_, sx, sy) = self.stations[k as usize];
+                    let (ex, ey) = (r.x - sx, r.y - sy);
+                    let d = ex * ex + ey * ey;
+                    if d < best.0 || (d == best.0 && k < best.1) {
+                        *best = (d, k);
+                    }
+                }
+            }
+        };
+        // Its own cell first: a station nearer than the cell's edges is the nearest of all.
+        visit((cx, cy), &mut best);
+        let (fx, fy) = (
+            r.x / STATION_CELL - cx as f64,
+            r.y / STATION_CELL - cy as f64,
+        );
+        let edge = STATION_CELL * fx.min(1.0 - fx).min(fy).min(1.0 - fy);
+        if edge > 0.0 && best.0 < edge * edge {
+            return self.stations[best.1 as usize].0;
+        }
+        for (dx, dy) in [
+            (-1, -1),
+            (-1, 0),
+            (-1, 1),
+            (0, -1),
+            (0, 1),
+            (1, -1),
+            (1, 0),
+            (1, 1),
+        ] {
+            visit((cx.saturating_add(dx), cy.saturating_add(dy)), &mut best);
+        }
+        if best.0 < STATION_CELL * STATION_CELL {
+            return self.stations[best.1 as usize].0;
+        }
+        self.nearest_station_by_scan(r)
+    }
+
+    /// [`Alignment::nearest_station`] by a scan of every sample.
+    pub fn nearest_station_by_scan(&self, r: &Vector3<f64>) -> f64 {
         let mut best = (f64::INFINITY, 0.0);
         for &(s, x, y) in &self.stations {
             let d = (r.x - x).powi(2) + (r.y - y).powi(2);
