@@ -69,7 +69,8 @@ pub struct IntegrationParameters {
     /// default 4 GiB.
     pub max_output_bytes: f64,
     /// Refuse an RK4 step outside the stability region of the model's fastest linear mode
-    /// at the start state (see [`stability::rk4_step_bound`]); default true.
+    /// at the start state (see [`stability::rk4_step_bound`]); false: the bound is only
+    /// reported in the diagnostics; default true.
     pub check_step: bool,
 }
 
@@ -201,10 +202,8 @@ pub fn simulate_with(
         Method::Rk4 => loop_state.rk4(decimation, &mut y, &mut ws, &mut recorder, &mut monitor),
         Method::Dopri5 => loop_state.dopri5(&mut y, &mut ws, &mut recorder, &mut monitor),
     }
-    if monitor.diverged() {
-        if let Some(e) = monitor.terminal_time() {
-            recorder.discard_from(e);
-        }
+    if let Some(t) = monitor.diverged_at() {
+        recorder.discard_from(t);
     }
     if params.method == Method::Rk4 {
         check_first_contact(model, &mut monitor);

@@ -98,29 +98,29 @@ def run_warnings(result: Result, *, method: str, dt: float) -> list[tuple[type[W
             )
         )
     rate = float(d.get("fastest_rate", math.nan))
-    bound = float(d.get("stable_step", math.nan))
-    if method == "rk4" and math.isfinite(bound) and dt > mw.STEP_MARGIN * bound:
-        out.append(
-            (
-                mw.StepSizeWarning,
-                f"dt = {dt:g} s is more than {mw.STEP_MARGIN:g} of RK4's stability bound "
-                f"{bound:.3g} s for the fastest linear mode ({rate:.4g} 1/s at the start, "
-                f"phase at t = {d.get('fastest_rate_time', math.nan):.3g} s): that mode is "
-                f"damped wrongly; use dt <= {mw.STEP_MARGIN * bound:.3g} s",
+    checks = (
+        (
+            float(d.get("stable_step", math.nan)),
+            f"({rate:.4g} 1/s at the start, phase at t = "
+            f"{d.get('fastest_rate_time', math.nan):.3g} s): that mode is damped wrongly",
+        ),
+        (
+            float(d.get("contact_stable_step", math.nan)),
+            f"after the first contact ({d.get('contact_element', '')} at t = "
+            f"{d.get('contact_time', math.nan):.4g} s, {d.get('contact_rate', math.nan):.4g} "
+            "1/s): the contact is integrated wrongly",
+        ),
+    )
+    for bound, where in checks:
+        if method == "rk4" and math.isfinite(bound) and dt > mw.STEP_MARGIN * bound:
+            out.append(
+                (
+                    mw.StepSizeWarning,
+                    f"dt = {dt:g} s is more than {mw.STEP_MARGIN:g} of RK4's stability bound "
+                    f"{bound:.3g} s for the fastest linear mode {where}; use dt <= "
+                    f"{mw.STEP_MARGIN * bound:.3g} s",
+                )
             )
-        )
-    contact_bound = float(d.get("contact_stable_step", math.nan))
-    if method == "rk4" and math.isfinite(contact_bound) and dt > mw.STEP_MARGIN * contact_bound:
-        out.append(
-            (
-                mw.StepSizeWarning,
-                f"dt = {dt:g} s is more than {mw.STEP_MARGIN:g} of RK4's stability bound "
-                f"{contact_bound:.3g} s for the fastest linear mode after the first contact "
-                f"({d.get('contact_element', '')} at t = {d.get('contact_time', math.nan):.4g} "
-                f"s, {d.get('contact_rate', math.nan):.4g} 1/s): the contact is integrated "
-                f"wrongly; use dt <= {mw.STEP_MARGIN * contact_bound:.3g} s",
-            )
-        )
     clamped: dict[str, list[float]] = {}
     for e in result.events:
         if e.kind == "table_range":

@@ -104,7 +104,6 @@ MAGNET_CHANNELS = (
 )
 #: Every array channel of a Result (the per-body ones aside).
 ARRAY_CHANNELS = ("t", *MAGNET_CHANNELS, "stop_force", "state", "element_force", "element_moment")
-_MAGNET_CHANNELS = MAGNET_CHANNELS
 #: Channels a raw dict may lack (older cores, hand-made dicts): zeros then.
 _OPTIONAL_MAGNET_CHANNELS = ("voltage", "guidance_force", "lateral")
 _BODY_CHANNELS = {
@@ -378,7 +377,7 @@ class Result:
         if n > 1 and np.any(np.diff(t) < 0.0):
             raise ValueError("raw['t'] must be non-decreasing")
         self.t = t
-        for key in _MAGNET_CHANNELS:
+        for key in MAGNET_CHANNELS:
             if key in _OPTIONAL_MAGNET_CHANNELS and key not in raw:
                 setattr(self, key, _readonly(np.zeros((n, m))))
             else:
@@ -555,7 +554,7 @@ class Result:
             return {"units": UNITS[key], "long_name": _DESCRIPTIONS[key]}
 
         data_vars: dict[str, Any] = {}
-        for key in _MAGNET_CHANNELS:
+        for key in MAGNET_CHANNELS:
             data_vars[key] = (("time", "magnet"), getattr(self, key), attrs(key))
         for key, arr in self._per_body.items():
             last = {"quaternion": "component", "euler": "angle"}.get(key, "axis")
@@ -604,7 +603,7 @@ class Result:
 
         cols: dict[str, np.ndarray] = {}
         units: dict[str, str] = {}
-        for key in _MAGNET_CHANNELS:
+        for key in MAGNET_CHANNELS:
             arr = getattr(self, key)
             for j, name in enumerate(self.magnet_names):
                 cols[f"{key}[{name}]"] = arr[:, j]

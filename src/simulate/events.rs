@@ -5,6 +5,7 @@
 //! sample), so detecting events costs no extra evaluation.
 
 use super::diagnostics::{Diagnostics, DiagnosticsMonitor, Element};
+use super::record::RunStatus;
 use crate::model::Model;
 use crate::multibody::{Contact, ElementKind, Joint};
 use crate::state::Workspace;
@@ -114,14 +115,6 @@ impl EventLog {
     }
 }
 
-/// Why a run stopped early: the terminal event's element and a sentence.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub(crate) struct StopReason {
-    pub(crate) unstable: bool,
-    pub(crate) element: String,
-    pub(crate) message: String,
-}
-
 /// Tracks contact states between steps, the run's diagnostics, and why it stopped.
 pub(crate) struct EventMonitor {
     gap_stops: Vec<Tracked>,
@@ -131,7 +124,8 @@ pub(crate) struct EventMonitor {
     table_clamped: Vec<u8>,
     log: EventLog,
     pub(crate) diagnostics: DiagnosticsMonitor,
-    pub(crate) reason: Option<StopReason>,
+    /// The first terminal event, as the run's status (`None`: not stopped).
+    stopped: Option<RunStatus>,
 }
 
 impl EventMonitor {
@@ -170,7 +164,7 @@ impl EventMonitor {
                 dropped: 0,
             },
             diagnostics: DiagnosticsMonitor::new(model),
-            reason: None,
+            stopped: None,
         };
         monitor.check_table_range(model, 0.0, ws);
         monitor
@@ -200,29 +194,22 @@ impl EventMonitor {
     /// Records a terminal event and why the run stops there.
     pub(crate) fn stop(&mut self, time: f64, kind: EventKind, element: &str, message: String) {
         self.log.push(time, kind, element);
-        if self.reason.is_none() {
-            self.reason = Some(StopReason {
-                unstable: kind == EventKind::Unstable,
+        if self.stopped.is_none() {
+            self.stopped = Some(RunStatus {
+                stopped_by: Some(kind),
+                time,
                 element: element.to_string(),
                 message,
             });
         }
     }
 
-    /// When the terminal event happened [s], if the run stopped.
-    pub(crate) fn terminal_time(&self) -> Option<f64> {
-        self.log
-            .events
-            .iter()
-            .rev()
-            .find(|e| e.kind.is_terminal())
-            .map(|e| e.time)
-    }
-
-    /// Whether the run was stopped because its state diverged (its last state is not a
-    /// result).
-    pub(crate) fn diverged(&self) -> bool {
-        self.reason.as_ref().is_some_and(|r| r.unstable)
+    /// When the run's state diverged [s], if that stopped it (that state is not a result).
+    pub(crate) fn diverged_at(&self) -> Option<f64> {
+        self.stopped
+            .as_ref()
+            .filter(|s| s.stopped_by == Some(EventKind::Unstable))
+            .map(|s| s.time)
     }
 
     /// Reports a contact change over `[t0, t1]` of one tracked stop; returns whether the
@@ -392,9 +379,9 @@ impl EventMonitor {
         false
     }
 
-    /// The events in time order, the diagnostics, and why the run stopped (if it did).
-    pub(crate) fn finish(self) -> (Vec<Event>, Diagnostics, Option<StopReason>) {
+    /// The events in time order, the diagnostics, and the status if the run stopped.
+    pub(crate) fn finish(self) -> (Vec<Event>, Diagnostics, Option<RunStatus>) {
         let EventLog { events, dropped } = self.log;
-        (events, self.diagnostics.finish(dropped), self.reason)
+        (events, self.diagnostics.finish(dropped), self.stopped)
     }
 }

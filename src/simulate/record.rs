@@ -4,7 +4,7 @@
 use nalgebra::{Rotation3, UnitQuaternion};
 
 use super::diagnostics::Diagnostics;
-use super::events::{Event, EventKind, StopReason};
+use super::events::{Event, EventKind};
 use crate::model::Model;
 use crate::multibody::spatial::angular;
 use crate::state::Workspace;
@@ -243,26 +243,13 @@ impl Recorder {
 
     pub(crate) fn finish(
         mut self,
-        (events, diagnostics, reason): (Vec<Event>, Diagnostics, Option<StopReason>),
+        (events, diagnostics, stopped): (Vec<Event>, Diagnostics, Option<RunStatus>),
         t_end: f64,
     ) -> SimOutput {
-        let terminal = events.iter().rev().find(|e| e.kind.is_terminal());
-        self.out.status = match (terminal, reason) {
-            (Some(e), reason) => {
-                let reason = reason.unwrap_or_default();
-                RunStatus {
-                    stopped_by: Some(e.kind),
-                    time: e.time,
-                    element: e.element.clone(),
-                    message: reason.message,
-                }
-            }
-            (None, _) => RunStatus {
-                stopped_by: None,
-                time: t_end,
-                ..RunStatus::default()
-            },
-        };
+        self.out.status = stopped.unwrap_or(RunStatus {
+            time: t_end,
+            ..RunStatus::default()
+        });
         self.out.events = events;
         self.out.diagnostics = diagnostics;
         self.out.n_steps = self.n_steps;

@@ -88,8 +88,7 @@ pub fn rk4_step_bound(model: &Model, y0: &[f64], t_end: f64) -> Option<StepBound
 }
 
 /// The RK4 step bound of `model` at state `y` over the modes of each time in `phases` [s].
-pub fn step_bound_in(model: &Model, y: &[f64], phases: &[f64]) -> Option<StepBound> {
-    let y0 = y;
+pub fn step_bound_in(model: &Model, y0: &[f64], phases: &[f64]) -> Option<StepBound> {
     let mut ws = model.workspace();
     let mut best: Option<StepBound> = None;
     let mut modes_all: Vec<Complex<f64>> = Vec::new();
