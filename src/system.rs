@@ -4,8 +4,9 @@
 use nalgebra::Vector3;
 
 use crate::control::Measurement;
+use crate::guideway::{Rail, Spans};
 use crate::integrate::OdeSystem;
-use crate::magnet::gap::PointGap;
+use crate::magnet::gap::{PointGap, SegmentGap};
 use crate::magnet::law::{SegmentLaw, SegmentLawAt};
 use crate::magnet::{CommandKind, ForceLaw, GapFrame, Magnet};
 use crate::model::Model;
@@ -25,15 +26,40 @@ struct SegmentTotals {
     clamped: u8,
 }
 
+/// Flexible spans under a rail, how a magnet force loads them, and the modal-force buffer.
+struct SpanLoad<'a> {
+    spans: &'a Spans,
+    /// Downward share of a unit lift and of a unit guidance force (the face's `n_up` and
+    /// `−n_left`: the spans bend vertically only).
+    weights: (f64, f64),
+    forces: &'a mut [f64],
+}
+
+impl<'a> SpanLoad<'a> {
+    /// The load path of `rail`'s spans into `forces`, `None` on a rigid guideway.
+    #[inline]
+    fn of(rail: &'a Rail, forces: &'a mut [f64]) -> Option<Self> {
+        let spans = rail.spans.as_deref()?;
+        let p = rail.track.as_ref()?.placement;
+        Some(Self {
+            spans,
+            weights: (p.normal_up, -p.normal_left),
+            forces,
+        })
+    }
+}
+
 /// Forces (body coordinates, at the body origin), flux-linkage partials and gaps of a
 /// magnet's segments at the coil current `current` [A], looked up on `frame` from the
-/// magnet's body; the middle segment of an odd split reuses the sensor's lookup.
+/// magnet's body; the middle segment of an odd split reuses the sensor's lookup. Each
+/// segment on flexible spans loads them with its reaction.
 #[inline]
 fn segments<L: SegmentLaw + ?Sized>(
     law: &L,
     m: &Magnet,
     current: f64,
     (frame, body, sensor): (&GapFrame, &BodyScratch, &PointGap),
+    mut span_load: Option<SpanLoad>,
 ) -> SegmentTotals {
     let own_sensor = m.sensor_body == m.body;
     let share = m.segment_share;
@@ -65,20 +91,33 @@ fn segments<L: SegmentLaw + ?Sized>(
             t.clamped |= s.clamped;
             t.min_gap = t.min_gap.min(g.gap);
             t.on_rail &= g.on_rail;
+            if let (Some(load), Some(point)) = (span_load.as_mut(), g.span.as_ref()) {
+                let down = share * (s.lift * load.weights.0 + s.guidance * load.weights.1);
+                load.spans.load_inplace(point, down, load.forces);
+            }
             (g.normal * s.lift + g.lateral_axis * s.guidance) * share
         } else {
-            let (c, normal, covered) = if at_sensor {
-                (sensor.gap, sensor.normal, sensor.on_rail)
+            let g = if at_sensor {
+                SegmentGap {
+                    gap: sensor.gap,
+                    normal: sensor.normal,
+                    on_rail: sensor.on_rail,
+                    span: sensor.span,
+                }
             } else {
                 frame.segment(p, body)
             };
-            let (lift, segment_clamped) = law.lift(c);
+            let (lift, segment_clamped) = law.lift(g.gap);
             let f = lift * share;
             t.lift += f;
             t.clamped |= segment_clamped;
-            t.min_gap = t.min_gap.min(c);
-            t.on_rail &= covered;
-            normal * f
+            t.min_gap = t.min_gap.min(g.gap);
+            t.on_rail &= g.on_rail;
+            if let (Some(load), Some(point)) = (span_load.as_mut(), g.span.as_ref()) {
+                load.spans
+                    .load_inplace(point, f * load.weights.0, load.forces);
+            }
+            g.normal * f
         };
         t.force += segment_force;
         t.moment += p.cross(&segment_force);
@@ -93,7 +132,7 @@ impl Model {
         let nq = self.layout.nq;
         let nv = self.layout.nv;
         let (q, rest) = y.split_at(nq);
-        let (v, x) = rest.split_at(nv);
+        let v = &rest[..nv];
         self.tree
             .kinematics_inplace((t, ws.mode_time), q, v, &mut ws.bodies);
 
@@ -104,23 +143,31 @@ impl Model {
             stops,
             elements,
             markers,
+            span_forces,
             ..
         } = ws;
+        span_forces.fill(0.0);
         for (m, out) in self.magnets.iter().zip(magnets.iter_mut()) {
-            *out = self.magnet_into(m, (t, modes), x, y_rate, bodies);
+            *out = self.magnet_into(m, (t, modes), (y, y_rate), bodies, span_forces);
         }
         for (s, out) in self.stops.iter().zip(stops.iter_mut()) {
             let rail = &self.rails[s.rail];
             // A stop at a magnet's own sensor point reads what that sensor read.
-            let (gap, normal, on_rail, rate) = match s.sensor_of {
+            let (gap, normal, on_rail, rate, span) = match s.sensor_of {
                 Some(k) => {
                     let m = &magnets[k];
-                    (m.gap, m.sensor_normal, m.sensor_on_rail, m.gap_rate)
+                    (
+                        m.gap,
+                        m.sensor_normal,
+                        m.sensor_on_rail,
+                        m.gap_rate,
+                        m.sensor_span,
+                    )
                 }
                 None => {
-                    let p = GapFrame::new(rail, &bodies[s.body], bodies)
+                    let p = GapFrame::new(rail, (&bodies[s.body], bodies), y)
                         .point(&s.point, &bodies[s.body]);
-                    (p.gap, p.normal, p.on_rail, p.rate)
+                    (p.gap, p.normal, p.on_rail, p.rate, p.span)
                 }
             };
             let contact = s.contact(gap);
@@ -128,6 +175,10 @@ impl Model {
                 0.0
             } else {
                 let f = s.normal_force(gap, rate);
+                if let (Some(load), Some(point)) = (SpanLoad::of(rail, span_forces), span) {
+                    load.spans
+                        .load_inplace(&point, f * load.weights.0, load.forces);
+                }
                 let body = &mut bodies[s.body];
                 body.add_body_force(&(normal * f), &s.point.cross(&(normal * f)));
                 if let Some(k) = rail.body {
@@ -151,6 +202,9 @@ impl Model {
             *out = e.apply(&self.markers, markers, bodies);
         }
 
+        for spans in &self.spans {
+            spans.rates_into(y, &ws.span_forces, y_rate);
+        }
         self.tree
             .forward_dynamics_inplace(&mut ws.bodies, &ws.joint_force, &mut ws.qdd);
         for (k, b) in self.tree.bodies.iter().enumerate() {
@@ -185,27 +239,26 @@ impl Model {
         &self,
         m: &Magnet,
         (t, (mode_time, continuous)): (f64, (f64, bool)),
-        x: &[f64],
-        y_rate: &mut [f64],
+        (y, y_rate): (&[f64], &mut [f64]),
         bodies: &mut [BodyScratch],
+        span_forces: &mut [f64],
     ) -> MagnetScratch {
-        let x_offset = self.layout.x_offset();
         let rail = &self.rails[m.rail];
         let frame_of = if m.lateral_law {
             GapFrame::with_lateral
         } else {
             GapFrame::new
         };
-        let mut frame = frame_of(rail, &bodies[m.body], bodies);
+        let mut frame = frame_of(rail, (&bodies[m.body], bodies), y);
         let own_sensor = m.sensor_body == m.body;
         let sensor = if own_sensor {
             // The segments start their rail lookups from the sensor's.
             frame.point_and_restart(&m.sensor_point, &bodies[m.body])
         } else {
             let sensor = &bodies[m.sensor_body];
-            frame_of(rail, sensor, bodies).point(&m.sensor_point, sensor)
+            frame_of(rail, (sensor, bodies), y).point(&m.sensor_point, sensor)
         };
-        let current = x[m.coil_offset - x_offset];
+        let current = y[m.coil_offset];
         let (command, kind) = match &m.controller {
             Some(c) => {
                 let measured = Measurement {
@@ -213,7 +266,7 @@ impl Model {
                     gap_rate: sensor.rate,
                     current,
                 };
-                let own = &x[m.controller_offset - x_offset..];
+                let own = &y[m.controller_offset..];
                 let limit = m.coil.command_limit();
                 (
                     c.command((mode_time, t, continuous), &measured, limit, own),
@@ -224,9 +277,12 @@ impl Model {
         };
         // One dispatch on the law per magnet, not per segment: a loop per law kind.
         let body = &bodies[m.body];
+        let span_load = SpanLoad::of(rail, span_forces);
         let totals = match &m.law {
-            ForceLaw::Table(table) => segments(&**table, m, current, (&frame, body, &sensor)),
-            law => segments(law, m, current, (&frame, body, &sensor)),
+            ForceLaw::Table(table) => {
+                segments(&**table, m, current, (&frame, body, &sensor), span_load)
+            }
+            law => segments(law, m, current, (&frame, body, &sensor), span_load),
         };
         let SegmentTotals {
             lift: lift_total,
@@ -270,6 +326,8 @@ impl Model {
             on_rail,
             sensor_normal: sensor.normal,
             sensor_on_rail: sensor.on_rail,
+            sensor_span: sensor.span,
+            rail_deflection: sensor.span.map_or(0.0, |p| p.deflection),
         }
     }
 
@@ -291,7 +349,7 @@ impl Model {
             }
             let rail = &self.rails[m.rail];
             let sensor = &ws.bodies[m.sensor_body];
-            let g = GapFrame::new(rail, sensor, &ws.bodies).point(&m.sensor_point, sensor);
+            let g = GapFrame::new(rail, (sensor, &ws.bodies), y).point(&m.sensor_point, sensor);
             let measured = Measurement {
                 gap: g.gap,
                 gap_rate: g.rate,

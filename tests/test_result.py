@@ -252,7 +252,7 @@ def test_to_dataframe(result):
     assert "stop_force[stop3]" in df.columns
     assert df.attrs["units"]["gap[front_left]"] == "m"
     assert df.attrs["units"]["current[rear_right]"] == "A"
-    n_cols = 8 * 4 + 2 * (3 + 4 + 3 + 3 + 3 + 3) + 4
+    n_cols = 9 * 4 + 2 * (3 + 4 + 3 + 3 + 3 + 3) + 4
     assert df.shape[1] == n_cols
 
 

@@ -65,6 +65,7 @@ from maglev._validate import (
     show,
 )
 from maglev.guideway.alignment import Alignment, _as_alignment
+from maglev.guideway.spans import Spans
 from maglev.magnet import (
     Controller,
     CurrentDriver,
@@ -1038,6 +1039,10 @@ class TrackRail:
         Displacement ``Y(s)`` of the face along ``y_t`` (positive to the left) over ``s``
         [m], with arrays ``s`` and ``z`` (``z`` holds ``Y``) as for ``vertical_profile``.
         Default None (none).
+    spans : str or None
+        Name of the row of flexible spans (:class:`maglev.guideway.Spans` added to the
+        builder) that carries the rail: its face moves down with their deflection and
+        every magnet and stop force on it loads them. Default None (a rigid guideway).
     """
 
     name: str
@@ -1046,6 +1051,7 @@ class TrackRail:
     roll: float = 0.0
     vertical_profile: Any = None
     lateral_profile: Any = None
+    spans: str | None = None
 
     def __post_init__(self) -> None:
         path = f"rails[{label('TrackRail.name', self.name)}]"
@@ -1055,6 +1061,7 @@ class TrackRail:
         for attr in ("vertical_profile", "lateral_profile"):
             if getattr(self, attr) is not None:
                 _uniform_profile_spec(f"{path}.{attr}", getattr(self, attr))
+        optional_label(f"{path}.spans", self.spans)
 
     def frame(self, alignment: Any, s) -> tuple[np.ndarray, np.ndarray]:
         """The face point ``P(s)`` (n, 3) [m, world] and the rail frame (n, 3, 3) — columns
@@ -1101,7 +1108,12 @@ class TrackRail:
         ``orientation`` and ``body`` left at their defaults)."""
         out: dict[str, Any] = {
             "name": self.name,
-            "track": {"lateral": self.lateral, "height": self.height, "roll": self.roll},
+            "track": {
+                "lateral": self.lateral,
+                "height": self.height,
+                "roll": self.roll,
+                "spans": self.spans,
+            },
         }
         for attr in ("vertical_profile", "lateral_profile"):
             profile = getattr(self, attr)
@@ -1358,6 +1370,9 @@ class ModelBuilder:
         In the order added.
     rails : list of Rail and TrackRail
         In the order added.
+    spans : list of maglev.guideway.Spans
+        Rows of flexible spans along :attr:`guideway` (written into the spec's
+        ``"guideway"``), in the order added; default none (a rigid guideway).
     """
 
     gravity: Vector = (0.0, 0.0, -9.80665)
@@ -1368,10 +1383,19 @@ class ModelBuilder:
     markers: list[Marker] = field(default_factory=list)
     elements: list[Element] = field(default_factory=list)
     guideway: Alignment | None = None
+    spans: list[Spans] = field(default_factory=list)
 
     def add(
         self,
-        *elements: Body | TrackFrame | Rail | TrackRail | Magnet | GapStop | Marker | Element,
+        *elements: Body
+        | TrackFrame
+        | Rail
+        | TrackRail
+        | Magnet
+        | GapStop
+        | Marker
+        | Element
+        | Spans,
     ) -> ModelBuilder:
         """Adds elements (of any kind); returns the builder for chaining. Set the
         alignment through :attr:`guideway`."""
@@ -1387,6 +1411,8 @@ class ModelBuilder:
                     self.stops.append(e)
                 case Marker():
                     self.markers.append(e)
+                case Spans():
+                    self.spans.append(e)
                 case (
                     Spring()
                     | Bushing()
@@ -1429,8 +1455,20 @@ class ModelBuilder:
             lists[kind] = [e.spec() for e in items]
         out = {"gravity": list(gravity), **lists}
         guideway = _as_alignment(self.guideway)
+        for k, e in enumerate(self.spans):
+            if not isinstance(e, Spans):
+                raise TypeError(
+                    f"ModelBuilder.spans[{k}]: {type(e).__name__} is not a Spans "
+                    "(use ModelBuilder.add)"
+                )
         if guideway is not None:
             out["guideway"] = guideway.spec()
+            out["guideway"]["spans"] = [e.spec() for e in self.spans]
+        elif self.spans:
+            raise InvalidParameterError(
+                f"ModelBuilder.spans = [{self.spans[0].name!r}, …]: flexible spans lie along "
+                "the guideway's alignment: set ModelBuilder.guideway"
+            )
         out = plain(out)
         _check_numbers(out, "")
         return out

@@ -18,6 +18,7 @@ attribute              shape       unit       meaning
 ``force``              (n, m)      N          total magnet force (attraction > 0)
 ``guidance_force``     (n, m)      N          total lateral force along the rail's lateral axis
 ``lateral``            (n, m)      m          sensor lateral offset from the rail centre line (*)
+``rail_deflection``    (n, m)      m          downward span deflection under each sensor (0: rigid)
 ``position``           (n, 3)      m          main body (body 0) origin, world frame
 ``quaternion``         (n, 4)      –          main body attitude [w, x, y, z], body→world
 ``velocity``           (n, 3)      m/s        main body origin velocity, world frame
@@ -62,6 +63,7 @@ UNITS: dict[str, str] = {
     "force": "N",
     "guidance_force": "N",
     "lateral": "m",
+    "rail_deflection": "m",
     "position": "m",
     "quaternion": "1",
     "velocity": "m/s",
@@ -81,6 +83,7 @@ _DESCRIPTIONS: dict[str, str] = {
     "force": "total magnet force (attraction positive)",
     "guidance_force": "total lateral (guidance) force along the rail's lateral axis",
     "lateral": "sensor lateral offset from the rail's centre line (left positive)",
+    "rail_deflection": "downward deflection of the flexible spans under each sensor",
     "position": "body frame origin, world frame",
     "quaternion": "attitude quaternion [w, x, y, z], body to world",
     "velocity": "velocity of the body frame origin, world frame",
@@ -101,11 +104,12 @@ MAGNET_CHANNELS = (
     "force",
     "guidance_force",
     "lateral",
+    "rail_deflection",
 )
 #: Every array channel of a Result (the per-body ones aside).
 ARRAY_CHANNELS = ("t", *MAGNET_CHANNELS, "stop_force", "state", "element_force", "element_moment")
 #: Channels a raw dict may lack (older cores, hand-made dicts): zeros then.
-_OPTIONAL_MAGNET_CHANNELS = ("voltage", "guidance_force", "lateral")
+_OPTIONAL_MAGNET_CHANNELS = ("voltage", "guidance_force", "lateral", "rail_deflection")
 _BODY_CHANNELS = {
     "position": "body_position",
     "quaternion": "body_quaternion",
@@ -249,6 +253,9 @@ class Result:
         current [A], controller command [A, or V for a voltage command], coil voltage [V]
         (0 with an ideal current driver), total lift force [N], total guidance force [N]
         and the sensor's lateral offset from the rail [m].
+    rail_deflection : numpy.ndarray (n, m)
+        Downward deflection of the flexible spans under each magnet's sensor [m] (0 on a
+        rigid guideway).
     position, velocity, angular_velocity, acceleration : numpy.ndarray (n, 3)
         Main body (body 0): origin position [m], origin velocity [m/s], angular velocity
         [rad/s], origin acceleration [m/s²], all in the world frame.
@@ -303,6 +310,7 @@ class Result:
     force: np.ndarray
     guidance_force: np.ndarray
     lateral: np.ndarray
+    rail_deflection: np.ndarray
     stop_force: np.ndarray
     bodies: dict[str, dict[str, np.ndarray]]
     events: list[Event]

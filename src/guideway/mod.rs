@@ -10,6 +10,7 @@
 
 pub mod alignment;
 pub mod profile;
+pub mod spans;
 pub mod track;
 
 use std::sync::Arc;
@@ -18,6 +19,7 @@ use nalgebra::{Matrix3, Vector3};
 
 pub use alignment::Alignment;
 pub use profile::Profile;
+pub use spans::Spans;
 pub use track::{CrossSection, TrackPlacement, TrackRail};
 
 /// A rail face: a frame fixed in the world or on a body (a rail that moves: a span, a
@@ -46,6 +48,8 @@ pub struct Rail {
     pub track: Option<TrackRail>,
     /// Lateral displacement of a track rail along the canted left axis over `s` [m].
     pub lateral: Option<Profile>,
+    /// The flexible spans a track rail lies on (`None`: a rigid guideway).
+    pub spans: Option<Arc<Spans>>,
 }
 
 impl Rail {
@@ -61,6 +65,7 @@ impl Rail {
             vertical: None,
             track: None,
             lateral: None,
+            spans: None,
         }
     }
 

@@ -41,6 +41,7 @@ use nalgebra::Vector3;
 
 use super::alignment::{Alignment, AlignmentPoint};
 use super::profile::Profile;
+use super::spans::SpanPoint;
 
 /// Largest Newton step [m] after which a projection is accepted (the cross-section's
 /// error is then below 1e-13 m in the gap for any rail slope below 1e-2).
@@ -485,35 +486,40 @@ fn profile_at(profile: Option<&Profile>, s: f64) -> (f64, f64) {
 impl TrackRail {
     /// Gap of world point `r` [m] moving at `r_rate` [m/s] in cross-section `section`
     /// (the point's own, from [`CrossSection::project`]), with the rail's vertical and
-    /// lateral profiles.
+    /// lateral profiles and, on flexible spans, their downward deflection `span` there
+    /// (the face moves down by `w`: `Z − w`, rate `Z' ṡ − (w' ṡ + ∂w/∂t)`).
     #[inline]
     pub fn gap(
         &self,
         section: &CrossSection,
-        r: &Vector3<f64>,
-        r_rate: &Vector3<f64>,
-        vertical: Option<&Profile>,
-        lateral: Option<&Profile>,
+        (r, r_rate): (&Vector3<f64>, &Vector3<f64>),
+        (vertical, lateral): (Option<&Profile>, Option<&Profile>),
+        span: Option<&SpanPoint>,
     ) -> TrackGap {
         let p = &self.placement;
         let offset = r - section.origin;
         let (left, up) = (section.left(), section.up());
         let (rho_left, rho_up) = (offset.dot(&left), offset.dot(&up));
-        let (z, z_slope) = profile_at(vertical, section.s);
+        let (mut z, z_slope) = profile_at(vertical, section.s);
         let (y, y_slope) = profile_at(lateral, section.s);
-        let gap =
-            p.normal_left * (p.lateral + y - rho_left) + p.normal_up * (p.height + z - rho_up);
         let s_rate = section.along.dot(r_rate)
             / (1.0 - section.curvature * offset.dot(&section.level_left()));
+        let mut z_rate = z_slope * s_rate;
+        if let Some(w) = span {
+            z -= w.deflection;
+            z_rate -= w.slope * s_rate + w.rate;
+        }
+        let gap =
+            p.normal_left * (p.lateral + y - rho_left) + p.normal_up * (p.height + z - rho_up);
         let twist = s_rate * section.cant_rate;
         let rho_left_rate = left.dot(r_rate) + twist * rho_up;
         let rho_up_rate = up.dot(r_rate) - twist * rho_left;
         let rate = p.normal_left * (y_slope * s_rate - rho_left_rate)
-            + p.normal_up * (z_slope * s_rate - rho_up_rate);
+            + p.normal_up * (z_rate - rho_up_rate);
         let lateral_offset =
             p.normal_up * (rho_left - p.lateral - y) - p.normal_left * (rho_up - p.height - z);
         let lateral_rate = p.normal_up * (rho_left_rate - y_slope * s_rate)
-            - p.normal_left * (rho_up_rate - z_slope * s_rate);
+            - p.normal_left * (rho_up_rate - z_rate);
         let on_profiles = vertical.is_none_or(|q| q.contains(section.s))
             && lateral.is_none_or(|q| q.contains(section.s));
         TrackGap {

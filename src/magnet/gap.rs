@@ -11,6 +11,7 @@
 
 use nalgebra::Vector3;
 
+use crate::guideway::spans::SpanPoint;
 use crate::guideway::track::TrackRail;
 use crate::guideway::{CrossSection, Rail};
 use crate::multibody::spatial::{angular, linear};
@@ -35,6 +36,21 @@ pub struct PointGap {
     pub lateral_rate: f64,
     /// Unit lateral axis in body coordinates.
     pub lateral_axis: Vector3<f64>,
+    /// On flexible spans: the span under the point and its deflection there.
+    pub span: Option<SpanPoint>,
+}
+
+/// What a segment needs of its gap: [`PointGap`] without the rates and lateral offset.
+#[derive(Debug, Clone, Copy)]
+pub struct SegmentGap {
+    /// Gap [m].
+    pub gap: f64,
+    /// Unit face normal in body coordinates.
+    pub normal: Vector3<f64>,
+    /// Whether the point lies over the rail.
+    pub on_rail: bool,
+    /// On flexible spans: the span under the point and its deflection there.
+    pub span: Option<SpanPoint>,
 }
 
 /// A straight rail in a body's coordinates.
@@ -50,12 +66,14 @@ struct FlatFrame {
     rail_angular_velocity: Vector3<f64>,
 }
 
-/// A track rail, where a body's lookups on it start, and the body.
+/// A track rail, where a body's lookups on it start, the body, and the state (whose
+/// modal coordinates give the deflection of flexible spans).
 #[derive(Debug, Clone, Copy)]
 struct TrackFrame<'a> {
     track: &'a TrackRail,
     start: CrossSection,
     body: &'a BodyScratch,
+    state: &'a [f64],
 }
 
 /// Lives on the stack for one evaluation: the size difference costs nothing (boxing would
@@ -75,22 +93,37 @@ pub struct GapFrame<'a> {
 }
 
 impl<'a> GapFrame<'a> {
-    /// The rail's gap frame for a body's current pose; `bodies` gives the rail body's.
+    /// The rail's gap frame for a body's current pose; `bodies` gives the rail body's,
+    /// `state` the model's state (the deflection of flexible spans under a track rail).
     /// Lateral offsets of its points read 0 on a straight rail (see [`GapFrame::with_lateral`]).
     #[inline]
-    pub fn new(rail: &'a Rail, body: &'a BodyScratch, bodies: &[BodyScratch]) -> Self {
-        Self::build(rail, body, bodies, false)
+    pub fn new(
+        rail: &'a Rail,
+        (body, bodies): (&'a BodyScratch, &[BodyScratch]),
+        state: &'a [f64],
+    ) -> Self {
+        Self::build(rail, body, bodies, state, false)
     }
 
     /// [`GapFrame::new`] whose points also carry their lateral offsets and rates (a law
     /// with guidance, or a coil whose back-EMF needs the lateral rate).
     #[inline]
-    pub fn with_lateral(rail: &'a Rail, body: &'a BodyScratch, bodies: &[BodyScratch]) -> Self {
-        Self::build(rail, body, bodies, true)
+    pub fn with_lateral(
+        rail: &'a Rail,
+        (body, bodies): (&'a BodyScratch, &[BodyScratch]),
+        state: &'a [f64],
+    ) -> Self {
+        Self::build(rail, body, bodies, state, true)
     }
 
     #[inline]
-    fn build(rail: &'a Rail, body: &'a BodyScratch, bodies: &[BodyScratch], lateral: bool) -> Self {
+    fn build(
+        rail: &'a Rail,
+        body: &'a BodyScratch,
+        bodies: &[BodyScratch],
+        state: &'a [f64],
+        lateral: bool,
+    ) -> Self {
         if let Some(track) = &rail.track {
             let start = body.track.unwrap_or_else(|| {
                 CrossSection::at(
@@ -99,7 +132,12 @@ impl<'a> GapFrame<'a> {
                 )
             });
             return Self {
-                kind: Kind::Track(TrackFrame { track, start, body }),
+                kind: Kind::Track(TrackFrame {
+                    track,
+                    start,
+                    body,
+                    state,
+                }),
                 rail,
             };
         }
@@ -174,12 +212,15 @@ impl<'a> GapFrame<'a> {
             Some(section) => (section, true),
             None => (frame.start, false),
         };
+        let span = rail
+            .spans
+            .as_ref()
+            .and_then(|spans| spans.at(frame.state, section.s));
         let g = track.gap(
             &section,
-            &r,
-            &r_rate,
-            rail.vertical.as_ref(),
-            rail.lateral.as_ref(),
+            (&r, &r_rate),
+            (rail.vertical.as_ref(), rail.lateral.as_ref()),
+            span.as_ref(),
         );
         (
             PointGap {
@@ -190,6 +231,7 @@ impl<'a> GapFrame<'a> {
                 lateral: g.lateral,
                 lateral_rate: g.lateral_rate,
                 lateral_axis: to_body * g.lateral_axis,
+                span,
             },
             section,
         )
@@ -235,6 +277,7 @@ impl<'a> GapFrame<'a> {
                     lateral: frame.lateral_offset + frame.lateral_axis.dot(point),
                     lateral_rate: frame.lateral_axis.dot(&velocity),
                     lateral_axis: frame.lateral_axis,
+                    span: None,
                 }
             }
         }
@@ -257,26 +300,37 @@ impl<'a> GapFrame<'a> {
         }
     }
 
-    /// Gap [m], face normal (body coordinates) and rail cover of a body point [m, body
-    /// coordinates], without the rate on a straight rail.
+    /// Gap [m], face normal (body coordinates), rail cover and span point of a body point
+    /// [m, body coordinates], without the rate on a straight rail.
     #[inline]
-    pub fn segment(&self, point: &Vector3<f64>, body: &BodyScratch) -> (f64, Vector3<f64>, bool) {
+    pub fn segment(&self, point: &Vector3<f64>, body: &BodyScratch) -> SegmentGap {
         match &self.kind {
             Kind::Track(_) => {
                 let p = self.point(point, body);
-                (p.gap, p.normal, p.on_rail)
+                SegmentGap {
+                    gap: p.gap,
+                    normal: p.normal,
+                    on_rail: p.on_rail,
+                    span: p.span,
+                }
             }
             Kind::Flat(frame) => {
                 let flat = frame.offset - frame.normal.dot(point);
                 if self.rail.vertical.is_none() {
-                    return (flat, frame.normal, true);
+                    return SegmentGap {
+                        gap: flat,
+                        normal: frame.normal,
+                        on_rail: true,
+                        span: None,
+                    };
                 }
                 let s = frame.s_origin + frame.along.dot(point);
-                (
-                    flat + self.rail.profile_value(s),
-                    frame.normal,
-                    self.rail.contains(s),
-                )
+                SegmentGap {
+                    gap: flat + self.rail.profile_value(s),
+                    normal: frame.normal,
+                    on_rail: self.rail.contains(s),
+                    span: None,
+                }
             }
         }
     }

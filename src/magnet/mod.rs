@@ -54,9 +54,14 @@ pub struct Magnet {
 }
 
 impl Magnet {
-    /// Smallest segment gap [m] for the body's current pose.
-    pub fn min_segment_gap(&self, rail: &crate::guideway::Rail, bodies: &[BodyScratch]) -> f64 {
-        let frame = GapFrame::new(rail, &bodies[self.body], bodies);
+    /// Smallest segment gap [m] for the body's current pose and the state `y`.
+    pub fn min_segment_gap(
+        &self,
+        rail: &crate::guideway::Rail,
+        bodies: &[BodyScratch],
+        y: &[f64],
+    ) -> f64 {
+        let frame = GapFrame::new(rail, (&bodies[self.body], bodies), y);
         self.segment_points
             .iter()
             .map(|p| frame.gap(p))

@@ -96,6 +96,13 @@ pub(super) fn build(spec: &ModelSpec) -> Result<Model> {
         None => Tree::new(bodies, gravity),
     };
 
+    let (mut names, mut kinds) = state_names(&tree);
+    let x_offset = tree.nq + tree.nv;
+    let mut states = StateAllocator::new(x_offset);
+    let spans = match (&spec.guideway, &alignment) {
+        (Some(g), Some(a)) => guideway::spans(g, a, &mut states)?,
+        _ => Vec::new(),
+    };
     let mut rails = Vec::with_capacity(spec.rails.len());
     let mut rail_index = HashMap::new();
     for r in &spec.rails {
@@ -109,13 +116,15 @@ pub(super) fn build(spec: &ModelSpec) -> Result<Model> {
             Some(b) => Some(lookup(&index_of, b, &format!("{path}.body"), "body")?),
             None => None,
         };
-        let rail = guideway::rail(&path, r, (origin, rotation, body), alignment.as_ref())?;
+        let rail = guideway::rail(
+            &path,
+            r,
+            (origin, rotation, body),
+            (alignment.as_ref(), &spans),
+        )?;
         rails.push(rail);
     }
 
-    let (mut names, mut kinds) = state_names(&tree);
-    let x_offset = tree.nq + tree.nv;
-    let mut states = StateAllocator::new(x_offset);
     let mut magnets = Vec::with_capacity(spec.magnets.len());
     let mut tables = parts::TableCache::default();
     let mut element_names: HashMap<String, ()> = HashMap::new();
@@ -302,6 +311,7 @@ pub(super) fn build(spec: &ModelSpec) -> Result<Model> {
     let model = Model {
         tree,
         rails,
+        spans,
         magnets,
         stops,
         markers,
@@ -557,7 +567,7 @@ fn check_initial_gaps(model: &Model) -> Result<()> {
     let mut ws = model.workspace();
     model.kinematics_inplace(0.0, model.initial_state(), &mut ws);
     for m in &model.magnets {
-        let gap = m.min_segment_gap(&model.rails[m.rail], &ws.bodies);
+        let gap = m.min_segment_gap(&model.rails[m.rail], &ws.bodies, model.initial_state());
         if gap <= m.law.singular_gap() {
             return Err(MaglevError::parameter(
                 format!("magnets[{}] initial gap", m.name),

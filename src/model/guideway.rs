@@ -6,11 +6,13 @@ use std::sync::Arc;
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::spec::{GuidewaySpec, JointSpec, ProfileSpec, RailSpec};
-use crate::error::{check_finite, MaglevError, Result};
+use super::spec::{GuidewaySpec, JointSpec, ProfileSpec, RailSpec, SpansSpec};
+use crate::error::{check_finite, check_positive, MaglevError, Result};
+use crate::guideway::spans::{MAX_SPANS, MAX_SPAN_MODES};
 use crate::guideway::track::TrackMotion;
-use crate::guideway::{Alignment, Profile, Rail, TrackPlacement};
+use crate::guideway::{Alignment, Profile, Rail, Spans, TrackPlacement};
 use crate::multibody::{Joint, Tree};
+use crate::state::StateAllocator;
 
 /// The alignment of a guideway spec, with errors prefixed by `guideway.`.
 pub(super) fn alignment(spec: &GuidewaySpec) -> Result<Arc<Alignment>> {
@@ -18,6 +20,87 @@ pub(super) fn alignment(spec: &GuidewaySpec) -> Result<Arc<Alignment>> {
     Alignment::new(spec.sections.clone(), (x, y), spec.start_heading)
         .map(Arc::new)
         .map_err(|e| prefixed("guideway", e))
+}
+
+/// The rows of flexible spans of a guideway spec, checked against the alignment, their
+/// modal states allocated in `states` and their modal forces placed one row after another.
+pub(super) fn spans(
+    spec: &GuidewaySpec,
+    alignment: &Alignment,
+    states: &mut StateAllocator,
+) -> Result<Vec<Arc<Spans>>> {
+    let mut rows: Vec<Arc<Spans>> = Vec::with_capacity(spec.spans.len());
+    let mut force_offset = 0;
+    for s in &spec.spans {
+        let path = format!("guideway.spans[{}]", s.name);
+        if s.name.is_empty() {
+            return Err(MaglevError::model(path, "empty name"));
+        }
+        if rows.iter().any(|r| r.name == s.name) {
+            return Err(MaglevError::model(path, "duplicate spans name"));
+        }
+        let mut row = checked_spans(&path, s, alignment)?;
+        row.force_offset = force_offset;
+        force_offset += row.n_forces();
+        row.state_offset = states.allocate(row.states());
+        rows.push(Arc::new(row));
+    }
+    Ok(rows)
+}
+
+fn checked_spans(path: &str, s: &SpansSpec, alignment: &Alignment) -> Result<Spans> {
+    let first = check_finite(&format!("{path}.first_support"), s.first_support, "m")?;
+    let length = check_positive(&format!("{path}.length"), s.length, "m")?;
+    let stiffness = check_positive(
+        &format!("{path}.bending_stiffness"),
+        s.bending_stiffness,
+        "N·m²",
+    )?;
+    let mass = check_positive(
+        &format!("{path}.mass_per_length"),
+        s.mass_per_length,
+        "kg/m",
+    )?;
+    if !(0.0..1.0).contains(&s.damping_ratio) {
+        return Err(MaglevError::parameter(
+            format!("{path}.damping_ratio"),
+            s.damping_ratio,
+            "in [0, 1)",
+        ));
+    }
+    if s.modes == 0 || s.modes > MAX_SPAN_MODES {
+        return Err(MaglevError::parameter(
+            format!("{path}.modes"),
+            s.modes,
+            format!("an integer in [1, {MAX_SPAN_MODES}]"),
+        ));
+    }
+    if s.count == 0 || s.count > MAX_SPANS {
+        return Err(MaglevError::parameter(
+            format!("{path}.count"),
+            s.count,
+            format!("an integer in [1, {MAX_SPANS}]"),
+        ));
+    }
+    let end = first + length * s.count as f64;
+    let tolerance = 1e-9 * alignment.length().max(1.0);
+    if first < -tolerance || end > alignment.length() + tolerance {
+        return Err(MaglevError::parameter(
+            format!("{path}.count"),
+            s.count,
+            format!(
+                "such that the spans (s from {first} to {end} m) lie on the alignment \
+                 (s from 0 to {} m)",
+                alignment.length()
+            ),
+        ));
+    }
+    Ok(Spans::new(
+        s.name.clone(),
+        (first, length, s.count),
+        (stiffness, mass, s.damping_ratio),
+        s.modes,
+    ))
 }
 
 /// A track joint: its motion, checked against the alignment.
@@ -80,7 +163,7 @@ pub(super) fn rail(
     path: &str,
     r: &RailSpec,
     straight: (Vector3<f64>, Matrix3<f64>, Option<usize>),
-    alignment: Option<&Arc<Alignment>>,
+    (alignment, spans): (Option<&Arc<Alignment>>, &[Arc<Spans>]),
 ) -> Result<Rail> {
     let mut rail = match &r.track {
         None => {
@@ -116,7 +199,16 @@ pub(super) fn rail(
                 check_finite(&format!("{path}.track.height"), t.height, "m")?,
                 check_finite(&format!("{path}.track.roll"), t.roll, "rad")?,
             );
-            let rail = Rail::on_track(r.name.clone(), placement, Arc::clone(alignment));
+            let mut rail = Rail::on_track(r.name.clone(), placement, Arc::clone(alignment));
+            if let Some(name) = &t.spans {
+                let Some(row) = spans.iter().find(|s| &s.name == name) else {
+                    return Err(MaglevError::model(
+                        format!("{path}.track.spans"),
+                        format!("no spans named {name:?} in guideway.spans"),
+                    ));
+                };
+                rail.spans = Some(Arc::clone(row));
+            }
             match &r.lateral_profile {
                 Some(p) => rail.with_lateral_profile(profile(path, "lateral_profile", p)?),
                 None => rail,

@@ -9,7 +9,7 @@ pub use parts::force_law as law_from_spec;
 pub use spec::ModelSpec;
 
 use crate::error::{MaglevError, Result};
-use crate::guideway::Rail;
+use crate::guideway::{Rail, Spans};
 use crate::magnet::Magnet;
 use crate::multibody::{ForceElement, GapStop, Marker, Tree};
 use crate::state::{StateLayout, Workspace};
@@ -22,6 +22,8 @@ pub struct Model {
     pub tree: Tree,
     /// Rails.
     pub rails: Vec<Rail>,
+    /// Rows of flexible spans (shared with the rails that lie on them).
+    pub spans: Vec<std::sync::Arc<Spans>>,
     /// Magnets.
     pub magnets: Vec<Magnet>,
     /// Gap stops.

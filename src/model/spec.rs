@@ -67,6 +67,38 @@ pub struct GuidewaySpec {
     pub start_heading: f64,
     /// Tangents, clothoids and arcs, at least one.
     pub sections: Vec<Section>,
+    /// Rows of flexible spans that track rails may lie on; default none (rigid).
+    #[serde(default)]
+    pub spans: Vec<SpansSpec>,
+}
+
+/// A row of equal simply supported spans along the alignment (Euler–Bernoulli beams as
+/// modal coordinates, see [`crate::guideway::spans`]).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpansSpec {
+    /// Unique name (prefix of the modal state names).
+    pub name: String,
+    /// Track coordinate of the first support [m], on the alignment.
+    pub first_support: f64,
+    /// Span length [m], > 0.
+    pub length: f64,
+    /// Number of spans, in [1, 10 000]; the row must end on the alignment.
+    pub count: usize,
+    /// Bending stiffness EI [N·m²], > 0.
+    pub bending_stiffness: f64,
+    /// Mass per length [kg/m], > 0.
+    pub mass_per_length: f64,
+    /// Modal damping ratio ζ [-], in [0, 1); default 0.
+    #[serde(default)]
+    pub damping_ratio: f64,
+    /// Modes per span, in [1, 8]; default 3.
+    #[serde(default = "three")]
+    pub modes: usize,
+}
+
+fn three() -> usize {
+    3
 }
 
 fn zero6() -> [f64; 6] {
@@ -347,6 +379,9 @@ pub struct TrackRailSpec {
     /// above the magnet), ±π/2 makes a lateral (guidance) face.
     #[serde(default)]
     pub roll: f64,
+    /// The row of flexible spans (`guideway.spans`) the rail lies on; default none (rigid).
+    #[serde(default)]
+    pub spans: Option<String>,
 }
 
 /// A profile sampled on a uniform grid of the track coordinate, interpolated by a C2 cubic

@@ -291,6 +291,7 @@ fn output_dict<'py>(
     put2("force", out.force, nm)?;
     put2("guidance_force", out.guidance_force, nm)?;
     put2("lateral", out.lateral, nm)?;
+    put2("rail_deflection", out.rail_deflection, nm)?;
     put2("stop_force", out.stop_force, ns)?;
     d.set_item(
         "element_force",

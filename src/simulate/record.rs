@@ -68,6 +68,9 @@ pub struct SimOutput {
     pub guidance_force: Vec<f64>,
     /// Sensor lateral offset from the rail's centre line [m], `(n, n_magnets)`.
     pub lateral: Vec<f64>,
+    /// Downward deflection of the rail under each sensor [m] (0 on a rigid guideway),
+    /// `(n, n_magnets)`.
+    pub rail_deflection: Vec<f64>,
     /// Stop force along the gap normal [N], `(n, n_stops)`.
     pub stop_force: Vec<f64>,
     /// Force element world force on marker `i` [N], `(n, n_elements, 3)`.
@@ -132,6 +135,7 @@ impl Recorder {
             force: Vec::with_capacity(n * nm),
             guidance_force: Vec::with_capacity(n * nm),
             lateral: Vec::with_capacity(n * nm),
+            rail_deflection: Vec::with_capacity(n * nm),
             stop_force: Vec::with_capacity(n * ns),
             element_force: Vec::with_capacity(n * ne * 3),
             element_moment: Vec::with_capacity(n * ne * 3),
@@ -175,6 +179,7 @@ impl Recorder {
             o.force.push(s.force);
             o.guidance_force.push(s.guidance_force);
             o.lateral.push(s.lateral);
+            o.rail_deflection.push(s.rail_deflection);
         }
         o.stop_force.extend(ws.stops.iter().map(|s| s.force));
         for e in &ws.elements {
@@ -218,6 +223,7 @@ impl Recorder {
             &mut o.force,
             &mut o.guidance_force,
             &mut o.lateral,
+            &mut o.rail_deflection,
             &mut o.stop_force,
             &mut o.element_force,
             &mut o.element_moment,

@@ -7,6 +7,7 @@
 
 use nalgebra::Vector3;
 
+use crate::guideway::spans::SpanPoint;
 use crate::model::Model;
 use crate::multibody::{BodyScratch, Contact, ElementOutput, MarkerState};
 
@@ -159,6 +160,10 @@ pub struct MagnetScratch {
     pub sensor_normal: Vector3<f64>,
     /// Whether the sensor point lies over the rail.
     pub sensor_on_rail: bool,
+    /// On flexible spans: the span under the sensor point and its deflection there.
+    pub sensor_span: Option<SpanPoint>,
+    /// Downward deflection of the rail under the sensor point [m] (0 on a rigid guideway).
+    pub rail_deflection: f64,
 }
 
 /// What a stop evaluation left behind.
@@ -187,6 +192,8 @@ pub struct Workspace {
     pub elements: Vec<ElementOutput>,
     /// Every marker's world pose and velocity at the last evaluation.
     pub markers: Vec<MarkerState>,
+    /// Modal forces on the flexible spans [N], per spans row, span and mode.
+    pub span_forces: Vec<f64>,
     /// Joint forces, one per velocity coordinate [N or N·m].
     pub joint_force: Vec<f64>,
     /// Joint accelerations of the last evaluation.
@@ -210,6 +217,7 @@ impl Workspace {
             stops: vec![StopScratch::default(); model.stops.len()],
             elements: vec![ElementOutput::default(); model.elements.len()],
 
+            span_forces: vec![0.0; model.spans.iter().map(|s| s.n_forces()).sum()],
             joint_force: vec![0.0; model.tree.nv],
             qdd: vec![0.0; model.tree.nv],
             mode_time: 0.0,

@@ -35,6 +35,7 @@ from maglev.guideway.irregularity import (
     versine_gain,
     versine_variance,
 )
+from maglev.guideway.spans import Spans, prescribed_deflection
 
 __all__ = [
     "DEFAULT_A",
@@ -52,6 +53,7 @@ __all__ = [
     "Profile",
     "RailPsd",
     "Section",
+    "Spans",
     "TabulatedPsd",
     "Tangent",
     "VersineLimit",
@@ -59,6 +61,7 @@ __all__ = [
     "band_variance",
     "curve",
     "limit_versine",
+    "prescribed_deflection",
     "synthesise",
     "versine",
     "versine_gain",
