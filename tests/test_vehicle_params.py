@@ -59,7 +59,7 @@ def test_defaults_match_the_data_sheet():
     assert p.total_mass == pytest.approx(26_000.0, abs=1.0)
     assert p.side_frame_mass == pytest.approx(900.0)
     assert p.car.body_mass == pytest.approx(18_800.0)
-    assert (p.n_bogies, p.n_side_frames, p.n_magnets, p.n_segments) == (4, 8, 16, 64)
+    assert (p.n_bogies, p.n_side_frames, p.n_magnets, p.n_segments) == (4, 8, 16, 48)
     assert (p.n_air_springs, p.n_anti_roll_beams, p.n_traction_rods) == (16, 16, 8)
     assert p.magnet_load == pytest.approx(15.94e3, rel=1e-3)
     bounce = math.sqrt(16 * 8.0e4 / 18_800.0) / (2 * math.pi)
@@ -69,7 +69,7 @@ def test_defaults_match_the_data_sheet():
     assert p.magnet.nominal_gap == 0.010
     assert p.magnet.current_limit == 55.0
     assert p.anti_roll_beam.count == 4 and p.traction_rod.count == 2
-    assert p.control.q == (4e6, 4e2, 1.0) and p.control.r == 1e-2
+    assert p.control.q == (1e8, 1e3, 1.0) and p.control.r == 1e-3
 
 
 def test_defaults_of_the_optional_keys_and_the_source():
@@ -84,7 +84,7 @@ def test_layout_and_inertia_of_the_defaults():
     p = _defaults()
     assert p.bogie_positions == pytest.approx((4.5, 1.5, -1.5, -4.5))
     assert p.magnet_positions == pytest.approx((0.7, -0.7))
-    assert p.segment_positions == pytest.approx((0.4875, 0.1625, -0.1625, -0.4875))
+    assert p.segment_positions == pytest.approx((1.3 / 3, 0.0, -1.3 / 3))
     assert p.lateral_positions == pytest.approx((0.925, -0.925))
     m, (a, b, c) = 18_800.0, (12.0, 2.7, 2.5)
     box = (m * (b * b + c * c) / 12, m * (a * a + c * c) / 12, m * (a * a + b * b) / 12)

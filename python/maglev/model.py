@@ -1108,13 +1108,10 @@ class TrackRail:
         ``orientation`` and ``body`` left at their defaults)."""
         out: dict[str, Any] = {
             "name": self.name,
-            "track": {
-                "lateral": self.lateral,
-                "height": self.height,
-                "roll": self.roll,
-                "spans": self.spans,
-            },
+            "track": {"lateral": self.lateral, "height": self.height, "roll": self.roll},
         }
+        if self.spans is not None:
+            out["track"]["spans"] = self.spans
         for attr in ("vertical_profile", "lateral_profile"):
             profile = getattr(self, attr)
             if profile is not None:
@@ -1463,7 +1460,8 @@ class ModelBuilder:
                 )
         if guideway is not None:
             out["guideway"] = guideway.spec()
-            out["guideway"]["spans"] = [e.spec() for e in self.spans]
+            if self.spans:
+                out["guideway"]["spans"] = [e.spec() for e in self.spans]
         elif self.spans:
             raise InvalidParameterError(
                 f"ModelBuilder.spans = [{self.spans[0].name!r}, …]: flexible spans lie along "

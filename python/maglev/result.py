@@ -325,6 +325,18 @@ class Result:
     stop_names: list[str]
     meta: dict[str, Any]
 
+    @property
+    def lateral_gap(self) -> np.ndarray:
+        """The sensor's lateral offset from the rail's centre line [m] (n, m): ``lateral``
+        under the name the vehicle studies use."""
+        return self.lateral
+
+    @property
+    def lateral_force(self) -> np.ndarray:
+        """Total guidance force along the rail's lateral axis [N] (n, m):
+        ``guidance_force`` under the name the vehicle studies use."""
+        return self.guidance_force
+
     def __init__(self) -> None:  # use from_raw
         raise TypeError("build a Result with Result.from_raw(raw, magnet_names, body_names, meta)")
 

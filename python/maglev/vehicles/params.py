@@ -180,7 +180,7 @@ class AntiRollBeamParams:
     stiffness: float = _param("N·m/rad", _positive)
     """Torsional stiffness of each beam [N·m/rad]; 2.0e6 [a]."""
     damping: float = _param("N·m·s/rad", _non_negative)
-    """Torsional damping of each beam [N·m·s/rad]; 2.0e4 [a]."""
+    """Torsional damping of each beam [N·m·s/rad]; 2.0e3 [a]."""
 
 
 @dataclass(frozen=True)
@@ -249,10 +249,10 @@ class ControlParams:
     """LQR gap control of each magnet's voltage-driven corner model (section ``[control]``)."""
 
     q: tuple[float, float, float] = _param("1/m², s²/m², 1/A²", _q_weights)
-    """State weights on the gap error [1/m²], gap rate [s²/m²] and current [1/A²]; (4e6, 4e2,
+    """State weights on the gap error [1/m²], gap rate [s²/m²] and current [1/A²]; (1e8, 1e3,
     1.0) [a]. Each ≥ 0, the gap weight > 0."""
     r: float = _param("1/V²", _positive)
-    """Weight on the coil voltage [1/V²]; 1e-2 [a]."""
+    """Weight on the coil voltage [1/V²]; 1e-3 [a]."""
     sample_period: float | None = _param("s", _positive)
     """Controller sample period [s]; optional, default ``None``: continuous control."""
 

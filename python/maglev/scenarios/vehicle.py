@@ -1,0 +1,347 @@
+"""The EMS urban car of seed 000 on its curved, canted, rough and flexible guideway (seed 000
+Table 1): 370 m tangent, 60 m clothoid with the cant ramped to 4°, an 800 m-radius curve,
+80 km/h, random roughness of ±5 mm peak on each rail, and simply supported 25 m spans.
+
+:func:`vehicle_curve` runs one magnet model (``"table"`` or ``"linear"``) and returns a
+:class:`maglev.Result` with the per-magnet channels, the span deflections, the car-body
+accelerations and the sections of the guideway in ``meta``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from maglev._maglev import InvalidParameterError
+from maglev._validate import choice, count, non_negative, positive
+from maglev._validate import seed as checked_seed
+from maglev.guideway.alignment import Alignment, Arc, Clothoid, Tangent
+from maglev.guideway.irregularity import GermanPsd, Profile, synthesise
+from maglev.guideway.spans import Spans, prescribed_deflection
+from maglev.model import TrackRail
+from maglev.result import Result
+from maglev.simulation import simulate
+from maglev.vehicles.ems import EmsVehicle, build_vehicle
+from maglev.vehicles.params import VehicleParams, load_vehicle
+
+__all__ = [
+    "SPAN_MODELS",
+    "seed000_alignment",
+    "roughness_profiles",
+    "vehicle_curve",
+    "vehicle_model",
+]
+
+SPAN_MODELS = ("interactive", "prescribed", "rigid")
+"""How the guideway bends: ``"interactive"`` spans (modal states loaded by the magnets),
+a ``"prescribed"`` half-sine sag per span, or a ``"rigid"`` guideway."""
+
+ROUGHNESS_SPACING = 0.05
+"""Sample spacing of the roughness profiles [m] (wavelengths down to 0.5 m, ten samples
+each)."""
+
+ROUGHNESS_BAND = (2.0 * math.pi / 100.0, 2.0 * math.pi / 0.5)
+"""Wavenumber band of the roughness [rad/m]: wavelengths 0.5–100 m."""
+
+ROUGHNESS_PSD = GermanPsd(A=4.032e-7, omega_c=0.8246, omega_r=0.0206)
+"""Default roughness spectrum: the German form with the literature's low-disturbance rail
+values (corners at 7.6 m and 305 m wavelength; ``A Ω_c²/Ω⁴`` at short wavelengths)."""
+
+ROUGHNESS_FADE = 20.0
+"""Length [m] over which the roughness fades in from the start of the guideway (the run
+starts at the trim on a smooth rail)."""
+
+START = 7.0
+"""Track coordinate of the car centre at t = 0 [m] (its rear magnets then lie over s > 0)."""
+
+
+def seed000_alignment(
+    *,
+    tangent: float = 370.0,
+    transition: float = 60.0,
+    radius: float = 800.0,
+    arc: float = 150.0,
+    cant_deg: float = 4.0,
+    direction: str = "left",
+) -> Alignment:
+    """Seed 000's guideway: ``tangent`` [m], a clothoid of ``transition`` [m] that ramps
+    the curvature to 1/``radius`` and the cant to ``cant_deg`` [°] (the outer rail raised),
+    and an arc of ``arc`` [m] (defaults: 370 m, 60 m, 800 m, 150 m, 4°, turning left)."""
+    positive("tangent", tangent, "m")
+    positive("transition", transition, "m")
+    positive("radius", radius, "m")
+    positive("arc", arc, "m")
+    non_negative("cant_deg", cant_deg, "°")
+    direction = choice("direction", direction, ("left", "right"))
+    kappa = (1.0 if direction == "left" else -1.0) / radius
+    # Positive cant raises the left rail: a left curve raises the right (outer) one.
+    cant = -math.copysign(math.radians(cant_deg), kappa)
+    return Alignment(
+        [
+            Tangent(tangent),
+            Clothoid(transition, 0.0, kappa, 0.0, cant),
+            Arc(arc, kappa, cant),
+        ]
+    )
+
+
+def roughness_profiles(
+    length: float, *, peak: float, seed: int, psd: Any = None
+) -> dict[str, Profile]:
+    """Independent left and right vertical roughness profiles [m] over [0, ``length``]:
+    synthesised from ``psd`` (default :data:`ROUGHNESS_PSD`) over wavelengths 0.5–100 m,
+    faded in over the first :data:`ROUGHNESS_FADE` m and scaled so that the larger
+    |z| of each rail is ``peak`` [m] (seed 000 Table 1: ±5 mm peak)."""
+    psd = psd or ROUGHNESS_PSD
+    out = {}
+    for side, child in zip(("left", "right"), np.random.SeedSequence(seed).spawn(2), strict=True):
+        raw = synthesise(
+            psd,
+            length,
+            ROUGHNESS_SPACING,
+            ROUGHNESS_BAND,
+            seed=np.random.default_rng(child),
+        )
+        ramp = np.clip(raw.s / ROUGHNESS_FADE, 0.0, 1.0)
+        z = raw.z * 0.5 * (1.0 - np.cos(math.pi * ramp))
+        largest = float(np.max(np.abs(z)))
+        out[side] = Profile(raw.s, z * (peak / largest) if largest > 0.0 else z)
+    return out
+
+
+def vehicle_model(
+    params: VehicleParams,
+    alignment: Alignment,
+    *,
+    magnet_model: str,
+    speed: float,
+    profiles: dict[str, Profile] | None,
+    spans: Spans | None,
+) -> tuple[Any, EmsVehicle]:
+    """The compiled model of the car on ``alignment`` (rails at ±gauge/2 with ``profiles``,
+    on ``spans`` if given) and the vehicle; the car centre starts at :data:`START`."""
+    vehicle = build_vehicle(params, magnet_model=magnet_model, start=START, speed=speed)
+    b = vehicle.builder
+    b.guideway = alignment
+    profiles = profiles or {}
+    span_name = None
+    if spans is not None:
+        b.add(spans)
+        span_name = spans.name
+    for side, y in zip(("left", "right"), params.lateral_positions, strict=True):
+        b.add(TrackRail(side, lateral=y, vertical_profile=profiles.get(side), spans=span_name))
+    return b.build(), vehicle
+
+
+def _sections(alignment: Alignment) -> list[dict[str, Any]]:
+    names = {Tangent: "tangent", Clothoid: "clothoid", Arc: "curve"}
+    out, start = [], 0.0
+    for section in alignment.sections:
+        end = start + section.length
+        out.append({"name": names[type(section)], "start": start, "end": end})
+        start = end
+    return out
+
+
+def _body_acceleration(result: Result, body: str, gravity: float) -> np.ndarray:
+    """The car body's specific force in its own axes less its value at rest (0, 0, g)
+    [m/s²] (n, 3): what an accelerometer on the body reads, gravity's 1 g removed."""
+    data = result.bodies[body]
+    w, x, y, z = np.moveaxis(np.asarray(data["quaternion"], dtype=float), -1, 0)
+    rot = np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
+        ],
+        -2,
+    )  # body → world
+    specific = data["acceleration"] + np.array([0.0, 0.0, gravity])
+    local = np.einsum("nji,nj->ni", rot, specific)
+    return local - np.array([0.0, 0.0, gravity])
+
+
+def vehicle_curve(
+    magnet_model: str = "table",
+    speed_kmh: float = 80.0,
+    *,
+    vehicle: VehicleParams | str | None = None,
+    overrides: dict[str, Any] | None = None,
+    alignment: Alignment | None = None,
+    roughness_mm: float = 5.0,
+    roughness_seed: int | None = 0,
+    spans: str = "interactive",
+    span_length: float = 25.0,
+    bending_stiffness: float = 3.5e10,
+    mass_per_length: float = 1.0e4,
+    span_damping: float = 0.02,
+    span_modes: int = 3,
+    deflection_mm: float = 12.0,
+    t_end: float | None = None,
+    dt: float = 1e-3,
+    output_rate: float = 200.0,
+    method: str = "rk4",
+) -> Result:
+    """The EMS car over seed 000's guideway: tangent run-in, clothoid and curve.
+
+    Parameters
+    ----------
+    magnet_model : {"table", "linear"}
+        ``"table"``: the packaged measured-like force table (saturation, U-rail guidance,
+        flux linkage); ``"linear"``: seed 000 Eqs 1–2 about the trim (the table's tangent at
+        the nominal gap and trim current, guidance −k_y·y). Same controllers either way.
+    speed_kmh : float
+        Running speed [km/h] (> 0); default 80.
+    vehicle : VehicleParams, path or None
+        The car (a TOML file or loaded parameters); default the packaged car.
+    overrides : dict or None
+        Dotted-key overrides of the vehicle file (``{"car.n_bogies": 5}``).
+    alignment : maglev.guideway.Alignment or None
+        Default :func:`seed000_alignment` (370 m tangent, 60 m clothoid, R = 800 m arc of
+        150 m, 4° cant).
+    roughness_mm : float
+        Peak roughness of each rail [mm] (≥ 0; 0: smooth); default 5 (Table 1).
+    roughness_seed : int or None
+        Seed of the roughness (left and right independent); None draws one (recorded in
+        ``meta["roughness_seed"]``). Default 0.
+    spans : {"interactive", "prescribed", "rigid"}
+        Flexible spans as modal states loaded by the magnets (default), a prescribed
+        half-sine sag of ``deflection_mm`` per span, or a rigid guideway.
+    span_length, bending_stiffness, mass_per_length, span_damping, span_modes
+        The spans: length [m] (25), EI [N·m²] (3.5e10), μ [kg/m] (1e4), ζ (0.02), modes (3).
+    deflection_mm : float
+        Midspan sag of the prescribed shape [mm]; default 12 (Table 1's largest).
+    t_end : float or None
+        End [s]; default when the front magnets reach the end of the alignment.
+    dt, output_rate, method
+        Integration settings (see :func:`maglev.simulate`); default RK4 at 1 ms, output at
+        200 Hz.
+
+    Returns
+    -------
+    Result
+        Per magnet (``magnet_names``): ``gap``, ``lateral_gap``, ``force``,
+        ``lateral_force``, ``current``, ``voltage``, ``rail_deflection`` (n, 16). ``meta``:
+        ``sections`` (list of ``{"name", "start", "end"}`` [m]), ``s`` (car centre's track
+        coordinate at each output time [m]), ``total_mass`` [kg], ``car_body_acceleration``
+        (n, 3) [m/s²] (body axes, 1 g removed), ``midspan_deflection`` (n, spans) [m] and
+        ``max_deflection`` [m] (largest rail deflection under any magnet), ``trim``
+        (current [A], gains), ``magnet_offsets`` (n_magnets, 2) [m].
+    """
+    magnet_model = choice("magnet_model", magnet_model, ("table", "linear"))
+    speed = positive("speed_kmh", speed_kmh, "km/h", high=600.0) / 3.6
+    spans = choice("spans", spans, SPAN_MODELS)
+    roughness = non_negative("roughness_mm", roughness_mm, "mm", high=50.0) * 1e-3
+    if isinstance(vehicle, VehicleParams):
+        params = vehicle.replace(overrides) if overrides else vehicle
+    else:
+        params = load_vehicle(vehicle, overrides=overrides)
+    if alignment is None:
+        alignment = seed000_alignment()
+    elif not isinstance(alignment, Alignment):
+        raise InvalidParameterError(
+            f"alignment = {alignment!r}: must be a maglev.guideway.Alignment or None"
+        )
+    length = float(alignment.length)
+    reach = float(np.max(np.abs(params.bogie_positions))) + params.side_frame.length / 2
+    if START - reach < 0.0 or START + reach >= length:
+        raise InvalidParameterError(
+            f"alignment.length = {length} m: must exceed {START + reach:g} m (the car, "
+            f"±{reach:g} m about its centre at s = {START} m)"
+        )
+    travel = (length - reach - START) / speed
+    if t_end is None:
+        t_end = math.floor(travel * 100.0) / 100.0
+    t_end = positive("t_end", t_end, "s")
+    if t_end > travel:
+        raise InvalidParameterError(
+            f"t_end = {t_end} s: the car's front would leave the {length:g} m guideway at "
+            f"{travel:.6g} s at {speed_kmh} km/h; must be <= {travel:.6g} s"
+        )
+    seed = checked_seed("roughness_seed", roughness_seed)
+    profiles = roughness_profiles(length, peak=roughness, seed=seed) if roughness > 0 else {}
+    span_row = None
+    n_spans = int(length // positive("span_length", span_length, "m"))
+    if spans != "rigid" and n_spans < 1:
+        raise InvalidParameterError(
+            f"span_length = {span_length} m: must be <= the guideway's {length:g} m"
+        )
+    if spans == "interactive":
+        span_row = Spans(
+            "girder",
+            0.0,
+            span_length,
+            n_spans,
+            bending_stiffness,
+            mass_per_length,
+            damping_ratio=span_damping,
+            modes=count("span_modes", span_modes, 1, 8),
+        )
+    elif spans == "prescribed":
+        sag = non_negative("deflection_mm", deflection_mm, "mm", high=100.0) * 1e-3
+        s = np.arange(0.0, length + 0.5 * ROUGHNESS_SPACING, ROUGHNESS_SPACING)
+        w = prescribed_deflection(
+            s, first_support=0.0, length=span_length, amplitude=sag, count=n_spans
+        )
+        base = {
+            side: profiles[side].z if side in profiles else np.zeros_like(s)
+            for side in ("left", "right")
+        }
+        profiles = {side: Profile(s, z[: len(s)] - w) for side, z in base.items()}
+    model, car = vehicle_model(
+        params,
+        alignment,
+        magnet_model=magnet_model,
+        speed=speed,
+        profiles=profiles,
+        spans=span_row,
+    )
+    trim = car.trim
+    result = simulate(
+        model,
+        t_end=t_end,
+        dt=dt,
+        output_rate=output_rate,
+        method=method,
+        y0=car.initial_state(model),
+        meta={
+            "scenario": "vehicle_curve",
+            "magnet_model": magnet_model,
+            "speed": speed,
+            "speed_kmh": float(speed_kmh),
+            "sections": _sections(alignment),
+            "total_mass": params.total_mass,
+            "vehicle": params.to_dict(),
+            "vehicle_source": params.source,
+            "roughness_seed": seed,
+            "roughness_peak": roughness,
+            "spans": spans,
+            "span_row": None if span_row is None else span_row.spec(),
+            "trim": {
+                "current": trim.current,
+                "load": trim.load,
+                "gap": trim.gap,
+                "k_c": trim.k_c,
+                "k_i": trim.k_i,
+                "inductance": trim.inductance,
+                "lateral_stiffness": trim.lateral_stiffness,
+                "gains": {
+                    "k_gap": trim.gains.k_gap,
+                    "k_gap_rate": trim.gains.k_gap_rate,
+                    "k_current": trim.gains.k_current,
+                },
+            },
+            "magnet_offsets": car.magnet_offsets,
+            "title": f"EMS car, {magnet_model} magnets, {speed_kmh:g} km/h",
+        },
+    )
+    result.meta["s"] = START + speed * result.t
+    result.meta["car_body_acceleration"] = _body_acceleration(result, car.body_name, 9.80665)
+    if span_row is not None and result.state.shape[1]:
+        result.meta["midspan_deflection"] = span_row.midspan(result.state, result.state_names)
+    result.meta["max_deflection"] = (
+        float(np.max(result.rail_deflection)) if result.rail_deflection.size else 0.0
+    )
+    return result
