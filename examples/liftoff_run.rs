@@ -1,5 +1,6 @@
 //! Runs a saved conveyor lift-off model many times, for profilers:
-//! `liftoff_run [runs] [output_dt] [rigid|secondary|SPEC.json]`.
+//! `liftoff_run [runs] [output_dt] [rigid|secondary|SPEC.json] [dt] [t_end]` (defaults: 20
+//! runs, 0.01 s, rigid, 1e-4 s, 10 s).
 
 use _maglev::{simulate, IntegrationParameters, Model};
 
@@ -18,8 +19,15 @@ fn main() {
         .nth(2)
         .and_then(|a| a.parse().ok())
         .unwrap_or(0.01);
+    let number = |k: usize, default: f64| {
+        std::env::args()
+            .nth(k)
+            .and_then(|a| a.parse().ok())
+            .unwrap_or(default)
+    };
     let params = IntegrationParameters {
-        dt: 1e-4,
+        dt: number(4, 1e-4),
+        t_end: number(5, 10.0),
         output_dt,
         ..Default::default()
     };

@@ -47,20 +47,35 @@ pub struct Spans {
     pub force_offset: usize,
 }
 
-/// The spans' response at one track coordinate.
+/// Where a point lies on the spans and how far they deflect there: enough to rebuild the
+/// mode shapes (by the Chebyshev recurrence from `sin θ`, `cos θ`, `θ = πx/L`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpanPoint {
     /// Index of the span.
     pub span: usize,
-    /// Mode shapes `φ_n(x)` [-] (the first `modes`; the rest 0).
-    pub shapes: [f64; MAX_SPAN_MODES],
+    /// Track coordinate of the point [m].
+    pub s: f64,
+    /// `(sin θ, cos θ)` of `θ = πx/L` [-].
+    pub angle: (f64, f64),
     /// Downward deflection `w` [m].
     pub deflection: f64,
+}
+
+/// The spans' response at one point: the point, and the slope `∂w/∂s` [-] and rate
+/// `∂w/∂t` [m/s] (at fixed `s`) of the deflection there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpanResponse {
+    /// The point and its deflection.
+    pub point: SpanPoint,
     /// Slope `∂w/∂s` [-].
     pub slope: f64,
-    /// Rate `∂w/∂t` [m/s] at fixed `s`.
+    /// Rate `∂w/∂t` [m/s].
     pub rate: f64,
 }
+
+/// Largest angle [rad] between two points of a span (π Δs / L) over which the second's
+/// mode shapes are found from the first's by angle addition (a series for the difference).
+const MAX_NEAR_ANGLE: f64 = 0.25;
 
 impl Spans {
     /// Spans of bending stiffness `bending_stiffness` (EI) [N·m²] and `mass_per_length`
@@ -144,21 +159,42 @@ impl Spans {
 
     /// Deflection, slope and rate at `s` [m] from the state `y`; `None` off the row.
     #[inline]
-    pub fn at(&self, y: &[f64], s: f64) -> Option<SpanPoint> {
+    pub fn at(&self, y: &[f64], s: f64) -> Option<SpanResponse> {
         let (span, x) = self.locate(s)?;
         let theta = std::f64::consts::PI * x / self.length;
-        let (sin1, cos1) = theta.sin_cos();
+        Some(self.response(y, span, s, theta.sin_cos()))
+    }
+
+    /// [`Spans::at`] for a point near `near` (a magnet's segment near its sensor): in the
+    /// same span and within [`MAX_NEAR_ANGLE`], the angle comes from `near`'s by addition,
+    /// without a trigonometric call.
+    #[inline]
+    pub fn at_near(&self, y: &[f64], s: f64, near: &SpanPoint) -> Option<SpanResponse> {
+        let (span, _) = self.locate(s)?;
+        let delta = std::f64::consts::PI * (s - near.s) / self.length;
+        if span != near.span || delta.abs() > MAX_NEAR_ANGLE {
+            return self.at(y, s);
+        }
+        let (sin_delta, cos_delta) = crate::guideway::track::small_sin_cos(delta);
+        let (sin_near, cos_near) = near.angle;
+        let angle = (
+            sin_near * cos_delta + cos_near * sin_delta,
+            cos_near * cos_delta - sin_near * sin_delta,
+        );
+        Some(self.response(y, span, s, angle))
+    }
+
+    #[inline]
+    fn response(&self, y: &[f64], span: usize, s: f64, (sin1, cos1): (f64, f64)) -> SpanResponse {
         let base = self.state_offset + 2 * self.modes * span;
         let q = &y[base..base + self.modes];
         let q_rate = &y[base + self.modes..base + 2 * self.modes];
         let wavenumber = std::f64::consts::PI / self.length;
-        let mut shapes = [0.0; MAX_SPAN_MODES];
         let (mut deflection, mut slope, mut rate) = (0.0, 0.0, 0.0);
         // sin(nθ), cos(nθ) by the Chebyshev recurrences.
         let (mut sin_prev, mut cos_prev) = (0.0, 1.0);
         let (mut sin_n, mut cos_n) = (sin1, cos1);
         for n in 0..self.modes {
-            shapes[n] = sin_n;
             deflection += sin_n * q[n];
             rate += sin_n * q_rate[n];
             slope += (n + 1) as f64 * wavenumber * cos_n * q[n];
@@ -166,13 +202,29 @@ impl Spans {
             let cos_next = 2.0 * cos1 * cos_n - cos_prev;
             (sin_prev, cos_prev, sin_n, cos_n) = (sin_n, cos_n, sin_next, cos_next);
         }
-        Some(SpanPoint {
-            span,
-            shapes,
-            deflection,
+        SpanResponse {
+            point: SpanPoint {
+                span,
+                s,
+                angle: (sin1, cos1),
+                deflection,
+            },
             slope,
             rate,
-        })
+        }
+    }
+
+    /// Mode shapes `φ_n = sin(nθ)` at a point (the first `modes`; the rest 0).
+    #[inline]
+    pub fn shapes(&self, point: &SpanPoint) -> [f64; MAX_SPAN_MODES] {
+        let (sin1, cos1) = point.angle;
+        let mut shapes = [0.0; MAX_SPAN_MODES];
+        let (mut sin_prev, mut sin_n) = (0.0, sin1);
+        for phi in shapes.iter_mut().take(self.modes) {
+            *phi = sin_n;
+            (sin_prev, sin_n) = (sin_n, 2.0 * cos1 * sin_n - sin_prev);
+        }
+        shapes
     }
 
     /// Adds a downward force `force` [N] at `point` to the modal forces `forces` (the
@@ -180,11 +232,11 @@ impl Spans {
     #[inline]
     pub fn load_inplace(&self, point: &SpanPoint, force: f64, forces: &mut [f64]) {
         let base = self.force_offset + self.modes * point.span;
-        for (f, phi) in forces[base..base + self.modes]
-            .iter_mut()
-            .zip(&point.shapes)
-        {
-            *f += force * phi;
+        let (sin1, cos1) = point.angle;
+        let (mut sin_prev, mut sin_n) = (0.0, sin1);
+        for f in &mut forces[base..base + self.modes] {
+            *f += force * sin_n;
+            (sin_prev, sin_n) = (sin_n, 2.0 * cos1 * sin_n - sin_prev);
         }
     }
 
@@ -257,23 +309,32 @@ mod tests {
             y[base + k] = 1e-3 * (k + 1) as f64;
             y[base + 4 + k] = 1e-2 * (k + 2) as f64;
         }
-        let p = s.at(&y, 35.0 + 7.3).unwrap();
+        let response = s.at(&y, 35.0 + 7.3).unwrap();
+        let (p, shapes) = (response, s.shapes(&response.point));
+        let near = s.at(&y, 35.0 + 7.0).unwrap();
+        assert_eq!(
+            s.at_near(&y, 35.0 + 7.3, &near.point).map(|r| r.point.span),
+            Some(1)
+        );
+        let from_near = s.at_near(&y, 35.0 + 7.3, &near.point).unwrap();
+        assert!((from_near.point.deflection - p.point.deflection).abs() < 1e-18);
+        assert!((from_near.slope - p.slope).abs() < 1e-17);
         let theta = std::f64::consts::PI * 7.3 / 25.0;
         let (mut w, mut dw, mut rate) = (0.0, 0.0, 0.0);
         for k in 0..4 {
             let n = (k + 1) as f64;
-            assert!((p.shapes[k] - (n * theta).sin()).abs() < 1e-14);
+            assert!((shapes[k] - (n * theta).sin()).abs() < 1e-14);
             w += (n * theta).sin() * y[base + k];
             rate += (n * theta).sin() * y[base + 4 + k];
             dw += n * std::f64::consts::PI / 25.0 * (n * theta).cos() * y[base + k];
         }
-        assert!((p.deflection - w).abs() < 1e-16);
+        assert!((p.point.deflection - w).abs() < 1e-16);
         assert!((p.rate - rate).abs() < 1e-15);
         assert!((p.slope - dw).abs() < 1e-16);
         // The slope is the derivative of the deflection.
         let h = 1e-5;
-        let fd = (s.at(&y, 42.3 + h).unwrap().deflection - s.at(&y, 42.3 - h).unwrap().deflection)
-            / (2.0 * h);
+        let w_at = |x: f64| s.at(&y, x).unwrap().point.deflection;
+        let fd = (w_at(42.3 + h) - w_at(42.3 - h)) / (2.0 * h);
         assert!((fd - p.slope).abs() < 1e-9);
     }
 }

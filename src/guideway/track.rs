@@ -41,7 +41,7 @@ use nalgebra::Vector3;
 
 use super::alignment::{Alignment, AlignmentPoint};
 use super::profile::Profile;
-use super::spans::SpanPoint;
+use super::spans::SpanResponse;
 
 /// Largest Newton step [m] after which a projection is accepted (the cross-section's
 /// error is then below 1e-13 m in the gap for any rail slope below 1e-2).
@@ -67,7 +67,7 @@ pub const MAX_SERIES_TURN: f64 = 0.25;
 /// `(sin x, cos x)` by their Taylor series, exact to rounding for `|x| ≤`
 /// [`MAX_SERIES_TURN`] (next terms below 3e-18).
 #[inline]
-fn small_sin_cos(x: f64) -> (f64, f64) {
+pub(crate) fn small_sin_cos(x: f64) -> (f64, f64) {
     if x == 0.0 {
         return (0.0, 1.0);
     }
@@ -494,7 +494,7 @@ impl TrackRail {
         section: &CrossSection,
         (r, r_rate): (&Vector3<f64>, &Vector3<f64>),
         (vertical, lateral): (Option<&Profile>, Option<&Profile>),
-        span: Option<&SpanPoint>,
+        span: Option<&SpanResponse>,
     ) -> TrackGap {
         let p = &self.placement;
         let offset = r - section.origin;
@@ -506,7 +506,7 @@ impl TrackRail {
             / (1.0 - section.curvature * offset.dot(&section.level_left()));
         let mut z_rate = z_slope * s_rate;
         if let Some(w) = span {
-            z -= w.deflection;
+            z -= w.point.deflection;
             z_rate -= w.slope * s_rate + w.rate;
         }
         let gap =

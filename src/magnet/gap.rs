@@ -74,6 +74,8 @@ struct TrackFrame<'a> {
     start: CrossSection,
     body: &'a BodyScratch,
     state: &'a [f64],
+    /// A point on the spans nearby (the sensor's, for its segments).
+    near: Option<SpanPoint>,
 }
 
 /// Lives on the stack for one evaluation: the size difference costs nothing (boxing would
@@ -137,6 +139,7 @@ impl<'a> GapFrame<'a> {
                     start,
                     body,
                     state,
+                    near: None,
                 }),
                 rail,
             };
@@ -212,10 +215,10 @@ impl<'a> GapFrame<'a> {
             Some(section) => (section, true),
             None => (frame.start, false),
         };
-        let span = rail
-            .spans
-            .as_ref()
-            .and_then(|spans| spans.at(frame.state, section.s));
+        let span = rail.spans.as_ref().and_then(|spans| match &frame.near {
+            Some(near) => spans.at_near(frame.state, section.s, near),
+            None => spans.at(frame.state, section.s),
+        });
         let g = track.gap(
             &section,
             (&r, &r_rate),
@@ -231,7 +234,7 @@ impl<'a> GapFrame<'a> {
                 lateral: g.lateral,
                 lateral_rate: g.lateral_rate,
                 lateral_axis: to_body * g.lateral_axis,
-                span,
+                span: span.map(|r| r.point),
             },
             section,
         )
@@ -246,6 +249,7 @@ impl<'a> GapFrame<'a> {
             Kind::Track(frame) => {
                 let (gap, section) = Self::track_point_section_of(self.rail, frame, point);
                 frame.start = section;
+                frame.near = gap.span;
                 gap
             }
             Kind::Flat(_) => self.point(point, body),
