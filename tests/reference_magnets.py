@@ -304,7 +304,12 @@ def from_spec(spec: dict, t_end: float = 10.0) -> Model:
             raise NotImplementedError("a sensor away from the magnet centre")
     if [s["position"] for s in stops] != [m["position"] for m in mags]:
         raise NotImplementedError("stops not at the magnet centres")
-    law_spec = _same("law", [m["law"] for m in mags])
+    laws = [m["law"] for m in mags]
+    laws = [
+        {"type": "table", **spec["tables"][w["name"]]} if w.get("type") == "table_ref" else w
+        for w in laws
+    ]
+    law_spec = _same("law", laws)
     ctrl = [m["controller"] for m in mags]
     if any(c is None for c in ctrl):
         raise NotImplementedError("a magnet without a controller")

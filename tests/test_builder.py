@@ -448,3 +448,24 @@ def test_end_stop_holds_a_mass_with_the_static_deflection():
     up = r.element_force[:, 0, 2]
     assert np.min(up) >= 0.0 and np.max(up) > mass * G
     assert r.state[-1, 0] == pytest.approx(-mass * G / k, rel=1e-3)
+
+
+def test_a_table_shared_by_magnets_is_written_once_and_unknown_references_are_refused():
+    import json
+
+    from maglev.guideway import Alignment, Tangent
+    from maglev.vehicles import load_vehicle
+    from maglev.vehicles.ems import build_vehicle, rails_for
+
+    p = load_vehicle()
+    v = build_vehicle(p, magnet_model="table", start=10.0)
+    v.builder.guideway = Alignment([Tangent(50.0)])
+    v.builder.add(*rails_for(p))
+    spec = v.builder.spec()
+    assert list(spec["tables"]) == ["table0"]
+    assert {m["law"]["type"] for m in spec["magnets"]} == {"table_ref"}
+    model = v.builder.build()
+    assert len(model.spec) < 0.2 * 16 * len(json.dumps(spec["tables"]["table0"]))
+    spec["magnets"][3]["law"]["name"] = "table9"
+    with pytest.raises(maglev.ModelError, match=r'magnets\[bogie1_right_m2\]\.law\.name.*"table9"'):
+        maglev.Model.from_json(json.dumps(spec))

@@ -10,6 +10,8 @@ Examples::
     maglev running-study --stiffness none 25e3 --plot out/fig15.png
     maglev curve --secondary-stiffness 25e3 --smooth --plot out/curve.png
     maglev sweep --stiffness 22.5e3 30e3 --plot out/locus.png
+    maglev vehicle --plot out/vehicle.png
+    maglev vehicle --model table --spans rigid --roughness 0 --t-end 5 --json
     maglev table ems_u_magnet --plot out/surface.png --curves out/curves.png
     maglev --version
 
@@ -411,6 +413,42 @@ RUNNING_STUDY = (
 )
 """The options of :func:`maglev.scenarios.running_stiffness_study`."""
 
+VEHICLE_MODELS = ("linear", "table", "both")
+"""Words ``maglev vehicle --model`` takes: one magnet model, or both (the comparison)."""
+
+VEHICLE = (
+    _p("speed_kmh", "km/h", "running speed", option="--speed"),
+    _p(
+        "roughness_seed",
+        "-",
+        "seed of the rails' roughness (both models run on the same rails)",
+        "seed",
+        option="--seed",
+    ),
+    _p(
+        "spans",
+        "-",
+        "guideway spans: modal states loaded by the magnets, a prescribed sag, or rigid",
+        "choice",
+        choices=("interactive", "prescribed", "rigid"),
+    ),
+    _p(
+        "roughness_mm",
+        "mm",
+        "peak roughness of each rail (0: smooth)",
+        "non_negative",
+        option="--roughness",
+    ),
+    _p(
+        "t_end",
+        "s",
+        "end of the run",
+        default_text="when the front magnets reach the end of the guideway",
+    ),
+)
+"""The options of ``maglev vehicle`` passed to :func:`maglev.scenarios.vehicle_curve` (and
+:func:`maglev.scenarios.vehicle_linear_vs_nonlinear`)."""
+
 
 # ---- defaults ---------------------------------------------------------------------------------
 def _signature_defaults(*sources: Any) -> dict[str, Any]:
@@ -503,8 +541,14 @@ def _metavar(p: _Param) -> str | tuple[str, ...] | None:
         "Ω": "OHM",
         "N·s/m": "N_S_PER_M",
         "m/s²": "M_PER_S2",
+        "km/h": "KMH",
+        "mm": "MM",
     }.get(p.unit, "X")
-    if p.parse in (_positive_int,) or p.name in ("noise_seed", "irregularity_seed"):
+    if p.parse in (_positive_int,) or p.name in (
+        "noise_seed",
+        "irregularity_seed",
+        "roughness_seed",
+    ):
         word = "N"
     if isinstance(p.nargs, int) and p.nargs > 1:
         return tuple([word] * p.nargs)
@@ -623,6 +667,47 @@ def _build_running_study(p: argparse.ArgumentParser) -> None:
     p.set_defaults(func=_cmd_running_study)
 
 
+def _build_vehicle(p: argparse.ArgumentParser) -> None:
+    from maglev.scenarios.vehicle import vehicle_curve
+
+    defaults = _signature_defaults(vehicle_curve)
+    g = p.add_argument_group("run")
+    g.add_argument(
+        "--model",
+        dest="model",
+        choices=VEHICLE_MODELS,
+        default=None,
+        help="magnet model: the linear law (seed 000 Eqs 1-2 about the trim), the force "
+        "table, or both on the same guideway with the comparison (default: both)",
+    )
+    _add(g, VEHICLE, defaults)
+    car = p.add_argument_group("vehicle")
+    car.add_argument(
+        "--vehicle",
+        metavar="FILE",
+        type=Path,
+        default=None,
+        help="vehicle parameter file (TOML, docs/vehicle_parameters.md) (default: the "
+        "packaged EMS urban car)",
+    )
+    car.add_argument(
+        "--set",
+        metavar="KEY=VALUE",
+        dest="set",
+        nargs="+",
+        action="extend",
+        default=None,
+        help="override vehicle parameters by dotted key, values in TOML syntax, e.g. --set "
+        "car.n_bogies=5 control.r=2e-3 (default: none)",
+    )
+    _outputs(
+        p,
+        "the gap/current/deflection figure of the front left magnet; the lateral-gap "
+        "figure goes to FILE with -lateral before the suffix",
+    )
+    p.set_defaults(func=_cmd_vehicle)
+
+
 def _build_table(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "source",
@@ -686,6 +771,16 @@ COMMANDS = (
         "about the levitated equilibrium and print whether it levitated stably, the "
         "critical eigenvalue and the gap and current statistics.",
         _build_sweep,
+    ),
+    _Command(
+        "vehicle",
+        "the EMS car of seed 000 on its curved, rough, flexible guideway: linear vs table magnets",
+        "Run the EMS urban car over seed 000's guideway (370 m tangent, 60 m clothoid, "
+        "R = 800 m curve with 4° cant, ±5 mm roughness, 25 m spans) with the linear magnet "
+        "law, the force table, or both on the same rails (--model both, the default: the "
+        "comparison per section with seed 000's figures). A single model prints its run "
+        "summary and its per-section peaks.",
+        _build_vehicle,
     ),
     _Command(
         "table",
@@ -1262,6 +1357,107 @@ def _cmd_running_study(args: argparse.Namespace) -> int:
     return _finish_study(args, study.table, study.results, columns, study.plot, meta)
 
 
+def _vehicle_overrides(items: Sequence[str] | None) -> dict[str, Any]:
+    """``--set key=value`` as dotted-key overrides; a value is read as TOML (``5``,
+    ``2e-3``, ``[1e8, 1e3, 1.0]``, ``"name"``), else kept as the string given."""
+    import tomllib
+
+    out: dict[str, Any] = {}
+    for item in items or ():
+        key, sep, text = item.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise _UsageError(f"--set {item!r}: must be KEY=VALUE, e.g. car.n_bogies=5")
+        try:
+            value = tomllib.loads(f"v = {text.strip()}")["v"]
+        except tomllib.TOMLDecodeError:
+            value = text.strip()
+        out[key] = value
+    return out
+
+
+def _vehicle_options(args: argparse.Namespace) -> dict[str, Any]:
+    options = _overrides(args, VEHICLE)
+    if args.vehicle is not None:
+        if not args.vehicle.is_file():
+            raise _UsageError(f"--vehicle {args.vehicle}: no such file")
+        options["vehicle"] = args.vehicle
+    overrides = _vehicle_overrides(args.set)
+    if overrides:
+        options["overrides"] = overrides
+    return options
+
+
+def _with_suffix_tag(path: Path, tag: str) -> Path:
+    return path.with_name(f"{path.stem}-{tag}{path.suffix}")
+
+
+def _cmd_vehicle(args: argparse.Namespace) -> int:
+    from maglev.plot_vehicle import plot_vehicle_gaps, plot_vehicle_lateral
+    from maglev.scenarios import (
+        vehicle_curve,
+        vehicle_linear_vs_nonlinear,
+        vehicle_section_table,
+    )
+    from maglev.scenarios.vehicle_study import SETTLE
+
+    _check_save(args)
+    options = _vehicle_options(args)
+    model = args.model or "both"
+    if model != "both":
+        args.single_run = True  # its summary lists the run's warnings
+        speed = options.pop("speed_kmh", None)
+        result = (
+            vehicle_curve(model, **options)
+            if speed is None
+            else vehicle_curve(model, speed, **options)
+        )
+        table = vehicle_section_table(result)
+        shown = table.drop(columns=["model", "s_start_m", "s_end_m"]).set_index("section").T
+        text = f"per section (car centre's s in [start, end); the tangent from t = {SETTLE:g} s):\n"
+        text += shown.to_string(float_format=lambda x: f"{x:.4g}")
+
+        def plot(path: Path) -> None:
+            plot_vehicle_gaps(result, path)
+            lateral = _with_suffix_tag(path, "lateral")
+            plot_vehicle_lateral(result, lateral)
+            _say(args, f"figure written to {lateral}")
+
+        extra = {"sections": table.to_dict(orient="records")}
+        return _finish_run(args, result, [text], extra, plot=plot)
+    study = vehicle_linear_vs_nonlinear(**options)
+    _say(args, study.summary())
+    files: dict[str, Any] = {}
+    if args.plot is not None:
+        lateral = _with_suffix_tag(args.plot, "lateral")
+        study.plot(_figure_dir(args.plot), lateral_path=lateral)
+        files["plot"] = str(args.plot)
+        files["plot_lateral"] = str(lateral)
+        _say(args, f"figures written to {args.plot}, {lateral}")
+    saved = _study_files(args, study.results)
+    if saved:
+        files["save"] = saved
+        _say(args, "results written to " + ", ".join(saved.values()))
+    incomplete = {m: r for m, r in study.results.items() if not _completed(r)}
+    if args.json:
+        record = {
+            "command": args.command,
+            "completed": not incomplete,
+            "table": study.table.to_dict(orient="records"),
+            "findings": study.findings,
+            "cases": [{"label": m, **_run_record(r)} for m, r in study.results.items()],
+            "meta": _scalars(study.meta),
+            "files": files,
+        }
+        _print_json(record)
+    for m, r in incomplete.items():
+        print(
+            f"maglev {args.command}: the {m} run did not complete: {_status_line(r)}",
+            file=sys.stderr,
+        )
+    return EXIT_INCOMPLETE if incomplete else 0
+
+
 def _describe_table(table, source: str) -> str:
     """Provenance, grid and value ranges of a force table, as printed by ``maglev table``."""
     import textwrap
@@ -1388,7 +1584,8 @@ def _run(args: argparse.Namespace) -> int:
 
 def _report_warnings(args: argparse.Namespace, caught) -> None:
     quiet, json_ = getattr(args, "quiet", False), getattr(args, "json", False)
-    shown = json_ or (args.command in SINGLE_RUNS and not quiet)
+    single = args.command in SINGLE_RUNS or getattr(args, "single_run", False)
+    shown = json_ or (single and not quiet)
     seen = set()
     for w in caught:
         names = {c.__name__ for c in w.category.__mro__}

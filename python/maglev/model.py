@@ -1125,6 +1125,25 @@ MAX_PROFILE_VALUE = 1.0
 """Largest magnitude of a rail profile's displacement [m]."""
 
 
+def _shared_tables(magnets: list, specs: list[dict]) -> dict[str, dict]:
+    """Writes a force table that several magnets share (the same :class:`ForceTable`
+    object) once: returns the spec's ``tables`` and points those magnets' laws at it
+    (``{"type": "table_ref", "name": …}``) in ``specs``, in place."""
+    groups: dict[int, list[int]] = {}
+    for k, m in enumerate(magnets):
+        if isinstance(m.law, ForceTable):
+            groups.setdefault(id(m.law), []).append(k)
+    tables = {}
+    for members in groups.values():
+        if len(members) < 2:
+            continue
+        name = f"table{len(tables)}"
+        tables[name] = {k: v for k, v in specs[members[0]]["law"].items() if k != "type"}
+        for k in members:
+            specs[k]["law"] = {"type": "table_ref", "name": name}
+    return tables
+
+
 def _uniform_profile_spec(name: str, profile: Any) -> dict:
     """A profile as the core's uniform-grid spec ``{s0, spacing, values}``: ``s`` [m]
     finite, strictly increasing, within ±1e6; ``z`` [m] finite, within ±1; 4 to 1e7
@@ -1451,6 +1470,9 @@ class ModelBuilder:
                     )
             lists[kind] = [e.spec() for e in items]
         out = {"gravity": list(gravity), **lists}
+        tables = _shared_tables(self.magnets, out["magnets"])
+        if tables:
+            out["tables"] = tables
         guideway = _as_alignment(self.guideway)
         for k, e in enumerate(self.spans):
             if not isinstance(e, Spans):

@@ -188,6 +188,12 @@ pub enum ForceLawSpec {
     },
     /// A force table on spline surfaces.
     Table(TableSpec),
+    /// A force table of the model's `tables`, by name (many magnets, one copy in the spec).
+    #[serde(rename = "table_ref")]
+    TableRef {
+        /// Key of the table in the spec's `tables`.
+        name: String,
+    },
 }
 
 /// Attraction force law of a magnet (the whole magnet; a segment takes a share of it).

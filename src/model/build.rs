@@ -145,7 +145,7 @@ pub(super) fn build(spec: &ModelSpec) -> Result<Model> {
                 format!("an integer in [1, {MAX_SEGMENTS}] (segments per magnet)"),
             ));
         }
-        let law = tables.force_law(&format!("{path}.law"), &m.law)?;
+        let law = tables.force_law(&format!("{path}.law"), &m.law, &spec.tables)?;
         let coil = parts::coil(&path, m.driver.as_ref(), m.coil.as_ref())?;
         let controller = m
             .controller

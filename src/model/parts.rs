@@ -18,10 +18,23 @@ pub(super) struct TableCache {
 }
 
 impl TableCache {
-    /// The law of `spec`, sharing the spline surfaces of an identical table built before.
-    pub(super) fn force_law(&mut self, path: &str, spec: &ForceLawSpec) -> Result<ForceLaw> {
-        let ForceLawSpec::Table(table) = spec else {
-            return force_law(path, spec);
+    /// The law of `spec`, sharing the spline surfaces of an identical table built before;
+    /// a `table_ref` is looked up in `shared` (the spec's `tables`).
+    pub(super) fn force_law(
+        &mut self,
+        path: &str,
+        spec: &ForceLawSpec,
+        shared: &std::collections::BTreeMap<String, TableSpec>,
+    ) -> Result<ForceLaw> {
+        let table = match spec {
+            ForceLawSpec::Table(table) => table,
+            ForceLawSpec::TableRef { name } => shared.get(name).ok_or_else(|| {
+                MaglevError::model(
+                    format!("{path}.name"),
+                    format!("no table named {name:?} in the spec's tables"),
+                )
+            })?,
+            _ => return force_law(path, spec),
         };
         if let Some((_, built)) = self.built.iter().find(|(s, _)| s == table) {
             return Ok(ForceLaw::Table(Arc::clone(built)));
@@ -76,6 +89,12 @@ pub fn force_law(path: &str, law: &ForceLawSpec) -> Result<ForceLaw> {
             )?,
         },
         ForceLawSpec::Table(spec) => ForceLaw::Table(Arc::new(ForceTable::from_spec(path, spec)?)),
+        ForceLawSpec::TableRef { name } => {
+            return Err(MaglevError::model(
+                format!("{path}.name"),
+                format!("a table reference ({name:?}) needs the model's tables: give the table"),
+            ))
+        }
     })
 }
 

@@ -48,6 +48,10 @@ pub struct ModelSpec {
     /// Force elements between two markers (action on `marker_i`, reaction on `marker_j`).
     #[serde(default)]
     pub elements: Vec<ElementSpec>,
+    /// Force tables shared by name (a magnet's law `{"type": "table_ref", "name": …}`
+    /// refers to one), so that a table used by many magnets is written once; default none.
+    #[serde(default)]
+    pub tables: std::collections::BTreeMap<String, crate::magnet::table::TableSpec>,
     /// The guideway's horizontal alignment, which track frames and track rails follow;
     /// default none.
     #[serde(default)]

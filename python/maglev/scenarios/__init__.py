@@ -15,6 +15,12 @@ from maglev.scenarios.sweep import (
     StiffnessSweep,
     secondary_stiffness_sweep,
 )
+from maglev.scenarios.vehicle import vehicle_curve
+from maglev.scenarios.vehicle_study import (
+    VehicleComparison,
+    vehicle_linear_vs_nonlinear,
+    vehicle_section_table,
+)
 
 __all__ = [
     "SEED_002_STIFFNESSES",
@@ -32,4 +38,8 @@ __all__ = [
     "MagnetModelStudy",
     "magnet_model_study",
     "secondary_stiffness_sweep",
+    "VehicleComparison",
+    "vehicle_curve",
+    "vehicle_linear_vs_nonlinear",
+    "vehicle_section_table",
 ]
