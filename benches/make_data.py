@@ -39,16 +39,29 @@ def running_case(flat: bool = False, curved: bool = False) -> dict:
     return {"spec": builder.spec(), "y0": y0.tolist(), "t_end": 30.0 / 3.0}
 
 
+def vehicle_case(magnet_model: str, **overrides) -> dict:
+    """The EMS car's whole curve run of ``maglev.scenarios.vehicle_curve`` (seed 000's
+    guideway at 80 km/h, roughness seed 0, interactive spans): ``{"spec", "y0", "t_end"}``."""
+    from maglev.scenarios.vehicle import vehicle_curve_setup
+
+    setup = vehicle_curve_setup(magnet_model, overrides=overrides or None)
+    spec = json.loads(setup.model.spec)
+    return {"spec": spec, "y0": setup.y0.tolist(), "t_end": setup.t_end}
+
+
 def specs() -> dict[str, dict]:
     """Every saved model, by file name."""
     out = {name: liftoff_model(design)[2].spec() for name, design in MODELS.items()}
     out["conveyor_running.json"] = running_case()
     out["conveyor_running_flat.json"] = running_case(flat=True)
     out["conveyor_running_curve.json"] = running_case(curved=True)
+    out["vehicle_curve_table.json"] = vehicle_case("table")
+    out["vehicle_curve_linear.json"] = vehicle_case("linear")
+    out["vehicle_curve_table_5_bogies.json"] = vehicle_case("table", **{"car.n_bogies": 5})
     return out
 
 
 if __name__ == "__main__":
     for name, spec in specs().items():
-        (DATA / name).write_text(json.dumps(spec, indent=None if "running" in name else 1) + "\n")
+        (DATA / name).write_text(json.dumps(spec, indent=None if "running" in name or "vehicle" in name else 1) + "\n")
         print(f"wrote {DATA / name}")

@@ -10,6 +10,7 @@ accelerations and the sections of the guideway in ``meta``.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -30,7 +31,9 @@ __all__ = [
     "SPAN_MODELS",
     "seed000_alignment",
     "roughness_profiles",
+    "VehicleCurveSetup",
     "vehicle_curve",
+    "vehicle_curve_setup",
     "vehicle_model",
 ]
 
@@ -54,7 +57,18 @@ ROUGHNESS_FADE = 20.0
 starts at the trim on a smooth rail)."""
 
 START = 7.0
-"""Track coordinate of the car centre at t = 0 [m] (its rear magnets then lie over s > 0)."""
+"""Track coordinate of the default car's centre at t = 0 [m] (its rear magnets then lie over
+s > 0); a longer car starts half a metre past its rear end."""
+
+
+def start_of(params: VehicleParams) -> float:
+    """Track coordinate [m] of the car centre at t = 0: :data:`START`, or for a car longer
+    than the default, its half length (to the rear end of the last side frame) + 0.5 m."""
+    return max(START, _reach(params) + 0.5)
+
+
+def _reach(params: VehicleParams) -> float:
+    return float(np.max(np.abs(params.bogie_positions))) + params.side_frame.length / 2
 
 
 def seed000_alignment(
@@ -121,8 +135,8 @@ def vehicle_model(
     spans: Spans | None,
 ) -> tuple[Any, EmsVehicle]:
     """The compiled model of the car on ``alignment`` (rails at ±gauge/2 with ``profiles``,
-    on ``spans`` if given) and the vehicle; the car centre starts at :data:`START`."""
-    vehicle = build_vehicle(params, magnet_model=magnet_model, start=START, speed=speed)
+    on ``spans`` if given) and the vehicle; the car centre starts at :func:`start_of`."""
+    vehicle = build_vehicle(params, magnet_model=magnet_model, start=start_of(params), speed=speed)
     b = vehicle.builder
     b.guideway = alignment
     profiles = profiles or {}
@@ -161,6 +175,173 @@ def _body_acceleration(result: Result, body: str, gravity: float) -> np.ndarray:
     specific = data["acceleration"] + np.array([0.0, 0.0, gravity])
     local = np.einsum("nji,nj->ni", rot, specific)
     return local - np.array([0.0, 0.0, gravity])
+
+
+@dataclass
+class VehicleCurveSetup:
+    """A curve run made ready: see :func:`vehicle_curve_setup`.
+
+    Attributes
+    ----------
+    model : maglev.Model
+        The compiled car on its guideway.
+    vehicle : maglev.vehicles.EmsVehicle
+        The car (names, trim, law).
+    y0 : numpy.ndarray
+        Trimmed start state.
+    t_end : float
+        End of the run [s].
+    speed : float
+        Running speed [m/s].
+    start : float
+        Track coordinate of the car centre at t = 0 [m].
+    span_row : maglev.guideway.Spans or None
+        The interactive spans, if any.
+    meta : dict
+        The run's ``meta`` (see :func:`vehicle_curve`).
+    """
+
+    model: Any
+    vehicle: EmsVehicle
+    y0: np.ndarray
+    t_end: float
+    speed: float
+    start: float
+    span_row: Spans | None
+    meta: dict
+
+
+def vehicle_curve_setup(
+    magnet_model: str = "table",
+    speed_kmh: float = 80.0,
+    *,
+    vehicle: VehicleParams | str | None = None,
+    overrides: dict[str, Any] | None = None,
+    alignment: Alignment | None = None,
+    roughness_mm: float = 5.0,
+    roughness_seed: int | None = 0,
+    spans: str = "interactive",
+    span_length: float = 25.0,
+    bending_stiffness: float = 3.5e10,
+    mass_per_length: float = 1.0e4,
+    span_damping: float = 0.02,
+    span_modes: int = 3,
+    deflection_mm: float = 12.0,
+    t_end: float | None = None,
+) -> VehicleCurveSetup:
+    """Everything :func:`vehicle_curve` runs, built and checked but not run: the model,
+    the car, its trimmed start state, the end time and the run's ``meta`` (same parameters
+    as :func:`vehicle_curve` but the integration settings)."""
+    magnet_model = choice("magnet_model", magnet_model, ("table", "linear"))
+    speed = positive("speed_kmh", speed_kmh, "km/h", high=600.0) / 3.6
+    spans = choice("spans", spans, SPAN_MODELS)
+    roughness = non_negative("roughness_mm", roughness_mm, "mm", high=50.0) * 1e-3
+    if isinstance(vehicle, VehicleParams):
+        params = vehicle.replace(overrides) if overrides else vehicle
+    else:
+        params = load_vehicle(vehicle, overrides=overrides)
+    if alignment is None:
+        alignment = seed000_alignment()
+    elif not isinstance(alignment, Alignment):
+        raise InvalidParameterError(
+            f"alignment = {alignment!r}: must be a maglev.guideway.Alignment or None"
+        )
+    length = float(alignment.length)
+    reach = _reach(params)
+    start = start_of(params)
+    if start + reach >= length:
+        raise InvalidParameterError(
+            f"alignment.length = {length} m: must exceed {start + reach:g} m (the car, "
+            f"±{reach:g} m about its centre at s = {start} m)"
+        )
+    travel = (length - reach - start) / speed
+    if t_end is None:
+        t_end = math.floor(travel * 100.0) / 100.0
+    t_end = positive("t_end", t_end, "s")
+    if t_end > travel:
+        raise InvalidParameterError(
+            f"t_end = {t_end} s: the car's front would leave the {length:g} m guideway at "
+            f"{travel:.6g} s at {speed_kmh} km/h; must be <= {travel:.6g} s"
+        )
+    seed = checked_seed("roughness_seed", roughness_seed)
+    profiles = roughness_profiles(length, peak=roughness, seed=seed) if roughness > 0 else {}
+    span_row = None
+    n_spans = int(length // positive("span_length", span_length, "m"))
+    if spans != "rigid" and n_spans < 1:
+        raise InvalidParameterError(
+            f"span_length = {span_length} m: must be <= the guideway's {length:g} m"
+        )
+    if spans == "interactive":
+        span_row = Spans(
+            "girder",
+            0.0,
+            span_length,
+            n_spans,
+            bending_stiffness,
+            mass_per_length,
+            damping_ratio=span_damping,
+            modes=count("span_modes", span_modes, 1, 8),
+        )
+    elif spans == "prescribed":
+        sag = non_negative("deflection_mm", deflection_mm, "mm", high=100.0) * 1e-3
+        s = np.arange(0.0, length + 0.5 * ROUGHNESS_SPACING, ROUGHNESS_SPACING)
+        w = prescribed_deflection(
+            s, first_support=0.0, length=span_length, amplitude=sag, count=n_spans
+        )
+        base = {
+            side: profiles[side].z if side in profiles else np.zeros_like(s)
+            for side in ("left", "right")
+        }
+        profiles = {side: Profile(s, z[: len(s)] - w) for side, z in base.items()}
+    model, car = vehicle_model(
+        params,
+        alignment,
+        magnet_model=magnet_model,
+        speed=speed,
+        profiles=profiles,
+        spans=span_row,
+    )
+    trim = car.trim
+    meta = {
+        "scenario": "vehicle_curve",
+        "magnet_model": magnet_model,
+        "speed": speed,
+        "speed_kmh": float(speed_kmh),
+        "sections": _sections(alignment),
+        "total_mass": params.total_mass,
+        "vehicle": params.to_dict(),
+        "vehicle_source": params.source,
+        "roughness_seed": seed,
+        "roughness_peak": roughness,
+        "spans": spans,
+        "span_row": None if span_row is None else span_row.spec(),
+        "trim": {
+            "current": trim.current,
+            "load": trim.load,
+            "gap": trim.gap,
+            "k_c": trim.k_c,
+            "k_i": trim.k_i,
+            "inductance": trim.inductance,
+            "lateral_stiffness": trim.lateral_stiffness,
+            "gains": {
+                "k_gap": trim.gains.k_gap,
+                "k_gap_rate": trim.gains.k_gap_rate,
+                "k_current": trim.gains.k_current,
+            },
+        },
+        "magnet_offsets": car.magnet_offsets,
+        "title": f"EMS car, {magnet_model} magnets, {speed_kmh:g} km/h",
+    }
+    return VehicleCurveSetup(
+        model=model,
+        vehicle=car,
+        y0=car.initial_state(model),
+        t_end=float(t_end),
+        speed=speed,
+        start=start,
+        span_row=span_row,
+        meta=meta,
+    )
 
 
 def vehicle_curve(
@@ -230,114 +411,34 @@ def vehicle_curve(
         ``max_deflection`` [m] (largest rail deflection under any magnet), ``trim``
         (current [A], gains), ``magnet_offsets`` (n_magnets, 2) [m].
     """
-    magnet_model = choice("magnet_model", magnet_model, ("table", "linear"))
-    speed = positive("speed_kmh", speed_kmh, "km/h", high=600.0) / 3.6
-    spans = choice("spans", spans, SPAN_MODELS)
-    roughness = non_negative("roughness_mm", roughness_mm, "mm", high=50.0) * 1e-3
-    if isinstance(vehicle, VehicleParams):
-        params = vehicle.replace(overrides) if overrides else vehicle
-    else:
-        params = load_vehicle(vehicle, overrides=overrides)
-    if alignment is None:
-        alignment = seed000_alignment()
-    elif not isinstance(alignment, Alignment):
-        raise InvalidParameterError(
-            f"alignment = {alignment!r}: must be a maglev.guideway.Alignment or None"
-        )
-    length = float(alignment.length)
-    reach = float(np.max(np.abs(params.bogie_positions))) + params.side_frame.length / 2
-    if START - reach < 0.0 or START + reach >= length:
-        raise InvalidParameterError(
-            f"alignment.length = {length} m: must exceed {START + reach:g} m (the car, "
-            f"±{reach:g} m about its centre at s = {START} m)"
-        )
-    travel = (length - reach - START) / speed
-    if t_end is None:
-        t_end = math.floor(travel * 100.0) / 100.0
-    t_end = positive("t_end", t_end, "s")
-    if t_end > travel:
-        raise InvalidParameterError(
-            f"t_end = {t_end} s: the car's front would leave the {length:g} m guideway at "
-            f"{travel:.6g} s at {speed_kmh} km/h; must be <= {travel:.6g} s"
-        )
-    seed = checked_seed("roughness_seed", roughness_seed)
-    profiles = roughness_profiles(length, peak=roughness, seed=seed) if roughness > 0 else {}
-    span_row = None
-    n_spans = int(length // positive("span_length", span_length, "m"))
-    if spans != "rigid" and n_spans < 1:
-        raise InvalidParameterError(
-            f"span_length = {span_length} m: must be <= the guideway's {length:g} m"
-        )
-    if spans == "interactive":
-        span_row = Spans(
-            "girder",
-            0.0,
-            span_length,
-            n_spans,
-            bending_stiffness,
-            mass_per_length,
-            damping_ratio=span_damping,
-            modes=count("span_modes", span_modes, 1, 8),
-        )
-    elif spans == "prescribed":
-        sag = non_negative("deflection_mm", deflection_mm, "mm", high=100.0) * 1e-3
-        s = np.arange(0.0, length + 0.5 * ROUGHNESS_SPACING, ROUGHNESS_SPACING)
-        w = prescribed_deflection(
-            s, first_support=0.0, length=span_length, amplitude=sag, count=n_spans
-        )
-        base = {
-            side: profiles[side].z if side in profiles else np.zeros_like(s)
-            for side in ("left", "right")
-        }
-        profiles = {side: Profile(s, z[: len(s)] - w) for side, z in base.items()}
-    model, car = vehicle_model(
-        params,
-        alignment,
+    setup = vehicle_curve_setup(
         magnet_model=magnet_model,
-        speed=speed,
-        profiles=profiles,
-        spans=span_row,
-    )
-    trim = car.trim
-    result = simulate(
-        model,
+        speed_kmh=speed_kmh,
+        vehicle=vehicle,
+        overrides=overrides,
+        alignment=alignment,
+        roughness_mm=roughness_mm,
+        roughness_seed=roughness_seed,
+        spans=spans,
+        span_length=span_length,
+        bending_stiffness=bending_stiffness,
+        mass_per_length=mass_per_length,
+        span_damping=span_damping,
+        span_modes=span_modes,
+        deflection_mm=deflection_mm,
         t_end=t_end,
+    )
+    result = simulate(
+        setup.model,
+        t_end=setup.t_end,
         dt=dt,
         output_rate=output_rate,
         method=method,
-        y0=car.initial_state(model),
-        meta={
-            "scenario": "vehicle_curve",
-            "magnet_model": magnet_model,
-            "speed": speed,
-            "speed_kmh": float(speed_kmh),
-            "sections": _sections(alignment),
-            "total_mass": params.total_mass,
-            "vehicle": params.to_dict(),
-            "vehicle_source": params.source,
-            "roughness_seed": seed,
-            "roughness_peak": roughness,
-            "spans": spans,
-            "span_row": None if span_row is None else span_row.spec(),
-            "trim": {
-                "current": trim.current,
-                "load": trim.load,
-                "gap": trim.gap,
-                "k_c": trim.k_c,
-                "k_i": trim.k_i,
-                "inductance": trim.inductance,
-                "lateral_stiffness": trim.lateral_stiffness,
-                "gains": {
-                    "k_gap": trim.gains.k_gap,
-                    "k_gap_rate": trim.gains.k_gap_rate,
-                    "k_current": trim.gains.k_current,
-                },
-            },
-            "magnet_offsets": car.magnet_offsets,
-            "title": f"EMS car, {magnet_model} magnets, {speed_kmh:g} km/h",
-        },
+        y0=setup.y0,
+        meta=setup.meta,
     )
-    result.meta["s"] = START + speed * result.t
+    car, span_row = setup.vehicle, setup.span_row
+    result.meta["s"] = setup.start + setup.speed * result.t
     result.meta["car_body_acceleration"] = _body_acceleration(result, car.body_name, 9.80665)
     if span_row is not None and result.state.shape[1]:
         result.meta["midspan_deflection"] = span_row.midspan(result.state, result.state_names)
