@@ -1,5 +1,6 @@
 """Regenerates the figures in docs/ from the scenarios (run: python docs/make_figures.py;
-``python docs/make_figures.py magnets`` makes only the magnet figures).
+``python docs/make_figures.py magnets`` makes only the magnet figures,
+``python docs/make_figures.py vehicle`` only the EMS car's).
 
 Each figure is made by the same call as the README's tour shows, with the same parameters,
 so that the figure and the text agree: ``liftoff.png`` is
@@ -31,9 +32,20 @@ def magnet_figures(docs: Path = DOCS) -> None:
     print(study.summary())
 
 
+def vehicle_figures(docs: Path = DOCS) -> None:
+    """Seed 000 Figs 8–11 of the EMS car: the default linear-against-table comparison
+    (``vehicle_linear_vs_nonlinear()``, as docs/vehicle.md shows it)."""
+    study = maglev.scenarios.vehicle_linear_vs_nonlinear()
+    study.plot(docs / "vehicle_gaps.png", lateral_path=docs / "vehicle_lateral.png")
+    print(study.summary())
+
+
 if __name__ == "__main__":
     if sys.argv[1:] == ["magnets"]:
         magnet_figures()
+        sys.exit(0)
+    if sys.argv[1:] == ["vehicle"]:
+        vehicle_figures()
         sys.exit(0)
     maglev.scenarios.conveyor_liftoff(mass=280.0).plot(DOCS / "liftoff.png")
     sweep = maglev.scenarios.secondary_stiffness_sweep()  # as the tour (the locus is dt-free)
@@ -60,4 +72,5 @@ if __name__ == "__main__":
             + ("" if status is None else f" ({status.kind})")
         )
     magnet_figures()
+    vehicle_figures()
     print(f"wrote the figures in {DOCS}")

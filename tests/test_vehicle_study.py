@@ -22,6 +22,7 @@ from maglev.scenarios.vehicle_study import (
     LATERAL_FACTOR,
     SEED_000,
     VehicleComparison,
+    _chord_fit,
     _law_findings,
 )
 from maglev.tables import ForceTable
@@ -240,6 +241,20 @@ def test_the_findings_linear_law_is_maglevs(study):
     assert k_y[0] < trim["lateral_stiffness"] < k_y[1]
     # the saturation knee lies inside the table's current range, above the trim current
     assert trim["current"] < study.findings["knee_current_A"] < 55.0
+
+
+def test_the_chord_fit_recovers_a_parabola_and_the_curve_lies_inside_the_chord(study):
+    x = np.array([5.2, 3.8, 2.2, 0.8, -0.8, -2.2, -3.8, -5.2])
+    t = np.arange(5.0)
+    lateral = np.tile(1e-3 - 2e-4 * x**2, (t.size, 1))
+    r = SimpleNamespace(lateral_gap=lateral, meta={"magnet_offsets": np.column_stack([x, x])})
+    fit = _chord_fit(r, np.ones(t.size, dtype=bool), 1.0 / 800.0)
+    assert fit["b_per_m"] == pytest.approx(2e-4) and fit["a_m"] == pytest.approx(1e-3)
+    assert fit["rms_residual_m"] < 1e-15
+    assert fit["fraction_of_chord"] == pytest.approx(2e-4 / (0.5 / 800.0))
+    # on the short curve the magnets sit between the rail and a straight car's chord
+    real = study.findings["sections"]["curve"]["lateral_chord_fit"]["table"]
+    assert 0.0 < real["fraction_of_chord"] < 1.0
 
 
 def test_the_summary_quotes_the_table_and_the_seed(study):

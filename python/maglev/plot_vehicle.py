@@ -109,22 +109,26 @@ def _frame(runs: dict[str, Any], magnet: str):
     return first, _column(first, magnet), list(first.meta["sections"])
 
 
-def _difference_note(ax, runs: dict[str, Any], magnet: str, channel: str, scale, unit) -> None:
-    """A note with the largest |table − linear| of ``channel`` at the same output times."""
+def _difference_note(
+    ax, runs: dict[str, Any], magnet: str, channel: str, scale: float, unit: str, settle: float
+) -> None:
+    """A note with the largest |table − linear| of ``channel`` at the same output times
+    from ``settle`` [s] on (after the start transient)."""
     if "linear" not in runs or "table" not in runs:
         return
     a, b = runs["linear"], runs["table"]
     n = min(a.t.size, b.t.size)
-    if n == 0:
+    after = np.asarray(b.t)[:n] >= settle
+    if not np.any(after):
         return
     d = np.asarray(getattr(b, channel))[:n, _column(b, magnet)]
-    d = d - np.asarray(getattr(a, channel))[:n, _column(a, magnet)]
+    d = (d - np.asarray(getattr(a, channel))[:n, _column(a, magnet)])[after]
     ax.annotate(
-        f"largest |table − linear|: {np.max(np.abs(d)) * scale:.3g} {unit}",
-        xy=(0.99, 0.04),
+        f"largest |table − linear| from t = {settle:g} s: {np.max(np.abs(d)) * scale:.3g} {unit}",
+        xy=(0.99, 0.96),
         xycoords="axes fraction",
         ha="right",
-        va="bottom",
+        va="top",
         fontsize="x-small",
         bbox={"boxstyle": "round,pad=0.2", "fc": "white", "ec": "0.7", "alpha": 0.9},
     )
@@ -192,8 +196,8 @@ def plot_vehicle_gaps(
     for ax in (ax_gap, ax_cur, ax_def):
         ax.grid(True, alpha=0.3)
     ax_gap.legend(**_LEGEND)
-    _difference_note(ax_gap, runs, magnet, "gap", 1e6, "µm")
-    _difference_note(ax_cur, runs, magnet, "current", 1e3, "mA")
+    _difference_note(ax_gap, runs, magnet, "gap", 1e6, "µm", settle)
+    _difference_note(ax_cur, runs, magnet, "current", 1.0, "A", settle)
     title = first.meta.get("speed_kmh")
     fig.suptitle(
         f"{magnet}: vertical air gap, coil current and span deflection"
@@ -243,7 +247,7 @@ def plot_vehicle_lateral(
     _mark_sections((ax,), sections)
     ax.grid(True, alpha=0.3)
     ax.legend(**_LEGEND)
-    _difference_note(ax, runs, magnet, "lateral_gap", 1e6, "µm")
+    _difference_note(ax, runs, magnet, "lateral_gap", 1e6, "µm", settle)
     speed = first.meta.get("speed_kmh")
     fig.suptitle(f"{magnet}: lateral air gap" + (f", {speed:g} km/h" if speed is not None else ""))
     _save(fig, path, dpi)
