@@ -45,13 +45,11 @@ fn with_segments(v: &Value, n: u64) -> Value {
 fn rigid(v: &Value) -> Value {
     let mut v = v.clone();
     let spec = &mut v["spec"];
-    let states = spec["guideway"]["spans"]
-        .as_array()
-        .map_or(0, |rows| {
-            rows.iter()
-                .map(|r| 2 * r["count"].as_u64().unwrap() * r["modes"].as_u64().unwrap())
-                .sum::<u64>()
-        }) as usize;
+    let states = spec["guideway"]["spans"].as_array().map_or(0, |rows| {
+        rows.iter()
+            .map(|r| 2 * r["count"].as_u64().unwrap() * r["modes"].as_u64().unwrap())
+            .sum::<u64>()
+    }) as usize;
     spec["guideway"]
         .as_object_mut()
         .expect("a guideway")

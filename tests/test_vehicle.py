@@ -72,17 +72,25 @@ def test_a_smooth_tangent_run_is_left_right_symmetric():
 
 
 def test_the_linearised_car_is_stable_at_the_trim_with_its_modes_listed():
-    _, v, model = _tangent_model("table", speed=0.0)
-    lin = maglev.linear.linearise(model, v.initial_state(model), 0.0)
-    lam = lin.eigenvalues
-    assert np.all(lam.real < 0.0)
-    oscillatory = lam[lam.imag > 0]
-    freq = oscillatory.imag / (2 * math.pi)
-    # Car-body modes on the air springs: bounce near the 1.3 Hz of 16 springs on the body
-    # (its own mass; the side frames follow the magnets).
+    from maglev.vehicles.ems import vehicle_modes
+
+    modes = vehicle_modes()
+    assert modes["stable"].all()
+    oscillating = modes[modes["frequency_hz"] > 0.0]
+    found = set(zip(oscillating["body"], oscillating["motion"], strict=True))
+    for body in ("car_body", "side_frames"):
+        for motion in ("bounce", "pitch", "roll", "sway", "yaw"):
+            assert (body, motion) in found, (body, motion)
+    car = oscillating[oscillating["body"] == "car_body"].set_index("motion")
+    # Bounce on the 16 air springs: √(16 k / m_body)/2π, the side frames held by the
+    # magnets' much stiffer loops (~30 Hz), so within a few per cent.
     bounce = math.sqrt(16 * 8.0e4 / 18800.0) / (2 * math.pi)
-    assert np.min(np.abs(freq - bounce)) < 0.1 * bounce
-    assert np.all(-oscillatory.real / np.abs(oscillatory) > 0.0)
+    assert car.loc["bounce", "frequency_hz"] == pytest.approx(bounce, rel=0.03)
+    # Roll on the air springs at ±0.925 m (and the anti-roll springs to the side frames)
+    # lies above bounce; sway, on the springs' lateral shear alone, below it.
+    assert car.loc["sway", "frequency_hz"] < bounce < car.loc["roll", "frequency_hz"]
+    frames = oscillating[oscillating["body"] == "side_frames"]
+    assert frames.groupby("motion")["frequency_hz"].min()["bounce"] > 10.0
 
 
 def test_the_curve_run_returns_the_documented_outputs():

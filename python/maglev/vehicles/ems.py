@@ -48,7 +48,7 @@ from maglev.model import (
 from maglev.tables import ForceTable
 from maglev.vehicles.params import VehicleParams
 
-__all__ = ["MAGNET_MODELS", "EmsVehicle", "MagnetTrim", "build_vehicle"]
+__all__ = ["MAGNET_MODELS", "EmsVehicle", "MagnetTrim", "build_vehicle", "vehicle_modes"]
 
 MAGNET_MODELS = ("table", "linear")
 """The magnet models: ``"table"`` (the measured-like force table, with saturation and the
@@ -375,3 +375,81 @@ def rails_for(params: VehicleParams, **kwargs) -> tuple[TrackRail, TrackRail]:
     e.g. ``spans``; give profiles per rail with :class:`maglev.TrackRail` yourself)."""
     left, right = params.lateral_positions
     return TrackRail("left", lateral=left, **kwargs), TrackRail("right", lateral=right, **kwargs)
+
+
+_MOTIONS = {
+    "dx": "longitudinal",
+    "dy": "sway",
+    "dz": "bounce",
+    "dθx": "roll",
+    "dθy": "pitch",
+    "dθz": "yaw",
+}
+
+
+def vehicle_modes(params: VehicleParams | None = None, *, magnet_model: str = "table"):
+    """The linearised car's modes at the trim, standing on a smooth straight rigid guideway
+    (speed 0): one row per mode with its eigenvalue, frequency and damping ratio and the
+    body and motion that dominate it (bounce, pitch, roll, sway, yaw, longitudinal of the
+    car body or of the side frames), sorted by frequency. Real (overdamped) modes have
+    frequency 0.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``body`` (``"car_body"`` or ``"side_frames"``), ``motion``,
+        ``frequency_hz``, ``damping_ratio``, ``eigenvalue`` (complex, 1/s), ``stable``
+        (real part < 0), ``share`` (that body-motion group's share of the mode's
+        position amplitude, rotations weighted by 1 m).
+    """
+    import pandas as pd
+
+    from maglev.guideway.alignment import Alignment, Tangent
+    from maglev.linear import linearise
+    from maglev.vehicles.params import load_vehicle
+
+    params = params if params is not None else load_vehicle()
+    vehicle = build_vehicle(params, magnet_model=magnet_model, start=20.0, speed=0.0)
+    vehicle.builder.guideway = Alignment([Tangent(40.0)])
+    vehicle.builder.add(*rails_for(params))
+    model = vehicle.builder.build()
+    lin = linearise(model, vehicle.initial_state(model), 0.0)
+    n = lin.n_positions
+    rows = []
+    for k, lam in enumerate(lin.eigenvalues):
+        if lam.imag < 0.0:
+            continue
+        amplitude = np.abs(lin.eigenvectors[:n, k])
+        groups: dict[tuple[str, str], float] = {}
+        for name, a in zip(lin.names[:n], amplitude, strict=True):
+            body, coordinate = name.rsplit(".", 1)
+            kind = "car_body" if body == vehicle.body_name else "side_frames"
+            group = (kind, _MOTIONS.get(coordinate, coordinate))
+            weight = _modal_weight(params, kind, coordinate)
+            groups[group] = groups.get(group, 0.0) + weight * a * a
+        total = sum(groups.values())
+        if total == 0.0:
+            continue  # an electrical or span mode without body motion
+        (body, motion), top = max(groups.items(), key=lambda item: item[1])
+        rows.append(
+            {
+                "body": body,
+                "motion": motion,
+                "frequency_hz": abs(lam.imag) / (2.0 * math.pi),
+                "damping_ratio": -lam.real / abs(lam) if lam != 0 else 0.0,
+                "eigenvalue": complex(lam),
+                "stable": bool(lam.real < 0.0),
+                "share": top / total,
+            }
+        )
+    return pd.DataFrame(rows).sort_values("frequency_hz", ignore_index=True)
+
+
+def _modal_weight(params: VehicleParams, kind: str, coordinate: str) -> float:
+    """Mass [kg] or moment of inertia [kg·m²] of a body kind along a coordinate."""
+    if kind == "car_body":
+        mass, inertia = params.car.body_mass, params.body_inertia_diag
+    else:
+        mass, inertia = params.side_frame_mass, params.side_frame_inertia_diag
+    axes = {"dθx": 0, "dθy": 1, "dθz": 2}
+    return float(inertia[axes[coordinate]]) if coordinate in axes else float(mass)
