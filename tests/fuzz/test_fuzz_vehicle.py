@@ -9,7 +9,7 @@ early with the terminal event that says why) and whose channels are finite when 
 Runs are short (``t_end`` ≤ 0.5 s: a call costs 0.1 s on a 60 m tangent and 0.3 s on the
 580 m default guideway here, mostly set-up), and each child has 15 s before it counts as
 hung. The findings of the long profile that the library still has are pinned
-below as strict xfails (V1–V4), so that a fix shows.
+below (V1–V4), fixed since: each test pins its fix.
 """
 
 from __future__ import annotations
@@ -164,17 +164,6 @@ REPRO = {
 # --------------------------------------------------------------------------------------------
 # findings
 # --------------------------------------------------------------------------------------------
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "finding V1: a car whose trim the force table cannot give (magnet.nominal_gap outside "
-        "the table's 6-14 mm, or a magnet load beyond what 55 A carries, e.g. car.body_mass "
-        "= 1.88e5 kg) raises a plain ValueError from ForceTable.equilibrium_current ('no "
-        "current of ForceTable gives 15935.80625 N at gap = 0.02 m (outside the law's "
-        "range)', maglev/magnet.py via maglev.vehicles.ems.magnet_trim), naming no vehicle "
-        "key; expected an InvalidParameterError naming the key"
-    ),
-)
 @pytest.mark.parametrize(
     ("key", "value"),
     [("magnet.nominal_gap", 0.02), ("magnet.nominal_gap", 0.004), ("car.body_mass", 1.88e5)],
@@ -185,17 +174,6 @@ def test_a_trim_beyond_the_force_table_is_refused_naming_the_key(key, value):
     assert outcome.kind == "refused", outcome.describe()
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "finding V2: vehicle_curve passes span_damping and the span count it derives from "
-        "span_length to Spans unchecked, so a bad value is refused under the Spans names: "
-        "span_damping = 1.0 as 'guideway.spans[girder].damping_ratio = 1.0: must be finite "
-        "and >= 0 and < 1' (WrongTypeError likewise for ''), span_length = 1e-3 m on 60 m as "
-        "'guideway.spans[girder].count = 59999: must be an integer >= 1 and <= 10000'; "
-        "neither names the keyword given"
-    ),
-)
 @pytest.mark.parametrize(
     ("keyword", "value"),
     [("span_damping", 1.0), ("span_damping", -0.1), ("span_damping", ""), ("span_length", 1e-3)],
@@ -206,16 +184,6 @@ def test_a_bad_span_keyword_is_refused_naming_the_keyword(keyword, value):
     assert outcome.kind == "refused", outcome.describe()
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "finding V3: the vehicle loader puts no upper bound on lengths, so a huge one is "
-        "refused later by the core under a derived name: side_frame.track_gauge = 250 as "
-        "'rails[left].lateral = 125.0: must be finite and within ±100 m', car.body_size = "
-        "[3720, 837, 775] as 'bodies[car_body].inertia[0, 0] = 2038537266.67: must be ... <= "
-        "1e+09 kg·m²'; neither names the vehicle key"
-    ),
-)
 @pytest.mark.parametrize(
     ("key", "value"),
     [("side_frame.track_gauge", 250.0), ("car.body_size", [3720.0, 837.0, 775.0])],
@@ -226,14 +194,6 @@ def test_a_vehicle_length_beyond_the_cores_bounds_is_refused_naming_the_key(key,
     assert outcome.kind == "refused", outcome.describe()
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "finding V4: vehicle_curve(vehicle=3.0) (or a list) raises pathlib's TypeError "
-        "'expected str, bytes or os.PathLike object, not float', which names no parameter; "
-        "expected 'vehicle = 3.0: must be a VehicleParams, a path or None'"
-    ),
-)
 @pytest.mark.parametrize("value", [3.0, ["ems_urban_car.toml"]])
 def test_a_vehicle_that_is_neither_parameters_nor_a_path_is_refused_by_name(value):
     kw = {"vehicle": value, "t_end": 0.05, "alignment": ("tangent", 60.0)}

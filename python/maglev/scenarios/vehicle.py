@@ -10,17 +10,18 @@ accelerations and the sections of the guideway in ``meta``.
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from maglev._maglev import InvalidParameterError
-from maglev._validate import choice, count, non_negative, positive
+from maglev._validate import bounded, choice, count, non_negative, positive
 from maglev._validate import seed as checked_seed
 from maglev.guideway.alignment import Alignment, Arc, Clothoid, Tangent
 from maglev.guideway.irregularity import GermanPsd, Profile, synthesise
-from maglev.guideway.spans import Spans, prescribed_deflection
+from maglev.guideway.spans import MAX_SPANS, Spans, prescribed_deflection
 from maglev.model import TrackRail
 from maglev.result import Result
 from maglev.simulation import simulate
@@ -238,8 +239,13 @@ def vehicle_curve_setup(
     roughness = non_negative("roughness_mm", roughness_mm, "mm", high=50.0) * 1e-3
     if isinstance(vehicle, VehicleParams):
         params = vehicle.replace(overrides) if overrides else vehicle
-    else:
+    elif vehicle is None or isinstance(vehicle, str | os.PathLike):
         params = load_vehicle(vehicle, overrides=overrides)
+    else:
+        raise InvalidParameterError(
+            f"vehicle = {vehicle!r}: must be maglev.vehicles.VehicleParams, the path of a "
+            "vehicle TOML file, or None (the packaged car)"
+        )
     if alignment is None:
         alignment = seed000_alignment()
     elif not isinstance(alignment, Alignment):
@@ -266,7 +272,17 @@ def vehicle_curve_setup(
     seed = checked_seed("roughness_seed", roughness_seed)
     profiles = roughness_profiles(length, peak=roughness, seed=seed) if roughness > 0 else {}
     span_row = None
-    n_spans = int(length // positive("span_length", span_length, "m"))
+    span_length = positive("span_length", span_length, "m", high=1.0e4)
+    n_spans = int(length // span_length)
+    if spans == "interactive":
+        positive("bending_stiffness", bending_stiffness, "N·m²", high=1.0e16)
+        positive("mass_per_length", mass_per_length, "kg/m", high=1.0e8)
+        bounded("span_damping", span_damping, "", 0.0, 1.0, high_open=True)
+        if n_spans > MAX_SPANS:
+            raise InvalidParameterError(
+                f"span_length = {span_length} m: must be >= {length / MAX_SPANS:g} m (the "
+                f"{length:g} m guideway would need {n_spans} spans; at most {MAX_SPANS})"
+            )
     if spans != "rigid" and n_spans < 1:
         raise InvalidParameterError(
             f"span_length = {span_length} m: must be <= the guideway's {length:g} m"

@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from maglev._maglev import InvalidParameterError
 from maglev._validate import choice
 from maglev.control import voltage_gains_lqr
 from maglev.magnet import LinearLaw, StateFeedbackController, VoltageCoil
@@ -149,7 +150,24 @@ def magnet_trim(params: VehicleParams, table: ForceTable) -> MagnetTrim:
     and the state-feedback gains designed there (LQR weights ``params.control``)."""
     load = params.magnet_load
     gap = params.magnet.nominal_gap
-    current = float(table.equilibrium_current(load, gap))
+    try:
+        current = float(table.equilibrium_current(load, gap))
+    except ValueError:
+        (c_low, c_high), (i_low, i_high) = _table_range(table)
+        raise InvalidParameterError(
+            f"{params.file_label}: magnet.nominal_gap = {gap!r} m with a magnet load of "
+            f"{load:.6g} N (car.body_mass = {params.car.body_mass!r} kg and the side frames, "
+            f"{params.total_mass:.6g} kg over {params.n_magnets} magnets): must be a trim the "
+            f"force table {params.magnet.table!r} can give — no current in "
+            f"[{i_low:g}, {i_high:g}] A carries that load at that gap (its gaps span "
+            f"[{c_low:g}, {c_high:g}] m); change the gap, the masses or the magnets"
+        ) from None
+    if current >= params.magnet.current_limit:
+        raise InvalidParameterError(
+            f"{params.file_label}: magnet.current_limit = {params.magnet.current_limit!r} A: must "
+            f"exceed the trim current {current:.6g} A (the current that carries the "
+            f"{load:.6g} N magnet load at {gap} m), else the car cannot levitate"
+        )
     e = table.evaluate(current, gap)
     k_c, k_i = float(-e.lift_d_gap), float(e.lift_d_current)
     inductance = float(e.flux_linkage_d_current)
@@ -358,6 +376,14 @@ def build_vehicle(
                 )
     vehicle.magnet_offsets = np.asarray(offsets, dtype=float)
     return vehicle
+
+
+def _table_range(table: ForceTable) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The (gap, current) ranges [m, A] of a force table's grid."""
+    return (float(table.gap[0]), float(table.gap[-1])), (
+        float(table.current[0]),
+        float(table.current[-1]),
+    )
 
 
 def _spread(n: int, length: float) -> tuple[float, ...]:

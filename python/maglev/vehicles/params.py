@@ -88,6 +88,21 @@ def _count(minimum: int) -> Check:
     return check
 
 
+def _up_to(high: float, *, zero: bool = False) -> Check:
+    """A positive (``zero``: non-negative) number at most ``high`` [its unit]: the sanity
+    bound of a vehicle's length, mass or stiffness (beyond it the model's own limits would
+    refuse it under a derived name)."""
+
+    def check(name: str, value, unit: str) -> float:
+        return (non_negative if zero else positive)(name, value, unit, high=high)
+
+    return check
+
+
+def _height(name: str, value, unit: str) -> float:
+    return finite(name, value, unit, magnitude=10.0)
+
+
 def _gap(name: str, value, unit: str) -> float:
     return positive(name, value, unit, high=MAX_NOMINAL_GAP)
 
@@ -135,17 +150,17 @@ class CarParams:
     """The vehicle's name [-]; optional, default ``"ems_urban"``."""
     n_bogies: int = _param("", _count(1))
     """Bogies under the car (integer ≥ 1) [-]; optional, default 4 [a]."""
-    bogie_pitch: float = _param("m", _positive)
+    bogie_pitch: float = _param("m", _up_to(100.0))
     """Spacing of the bogie centres along the car [m]; 3.0 [d] (4 bogies under 12 m)."""
-    body_mass: float = _param("kg", _positive)
+    body_mass: float = _param("kg", _up_to(1.0e7))
     """Car-body mass without the side frames [kg]; 18 800 [d] (26 t − 8 × 900 kg)."""
-    body_size: tuple[float, float, float] = _param("m", _vector(3, _positive))
+    body_size: tuple[float, float, float] = _param("m", _vector(3, _up_to(100.0)))
     """Length, width, height of the body's box [m]; (12.0, 2.7, 2.5) [p]. The length is the
     car's length for the bogie layout; all three give the default inertia."""
-    body_inertia: tuple[float, float, float] | None = _param("kg·m²", _vector(3, _positive))
+    body_inertia: tuple[float, float, float] | None = _param("kg·m²", _vector(3, _up_to(1.0e10)))
     """Principal moments (Ixx, Iyy, Izz) about the body's centre of mass [kg·m²]; optional,
     default ``None``: a uniform box of ``body_size`` (:attr:`VehicleParams.body_inertia_diag`)."""
-    body_cg_height: float = _param("m", _positive)
+    body_cg_height: float = _param("m", _up_to(10.0))
     """Height of the body's centre of mass above the rail faces [m]; 1.0 [a]."""
 
 
@@ -153,20 +168,20 @@ class CarParams:
 class SideFrameParams:
     """One side frame (module): the left or right half of a bogie (section ``[side_frame]``)."""
 
-    structure_mass: float = _param("kg", _positive)
+    structure_mass: float = _param("kg", _up_to(1.0e6))
     """Mass of the module without its LIM [kg]; 500 [a] (a 900 kg module = 500 + 400 kg LIM)."""
-    lim_mass: float = _param("kg", _non_negative)
+    lim_mass: float = _param("kg", _up_to(1.0e6, zero=True))
     """Mass of the module's linear induction motor [kg]; 400 [a]."""
-    length: float = _param("m", _positive)
+    length: float = _param("m", _up_to(100.0))
     """Length of the module along the track [m]; 2.8 [a]."""
-    size: tuple[float, float, float] = _param("m", _vector(3, _positive))
+    size: tuple[float, float, float] = _param("m", _vector(3, _up_to(100.0)))
     """Length, width, height of the module's box, for its inertia [m]; (2.8, 0.3, 0.4) [a]."""
-    cg_height: float = _param("m", _real)
+    cg_height: float = _param("m", _height)
     """Height of the module's centre of mass above the rail faces [m]; −0.15 [a] (below the
     rail faces: the module hangs under the rail)."""
     magnets: int = _param("", _count(1))
     """Magnets per side frame (integer ≥ 1) [-]; 2 [a] (front and rear halves)."""
-    track_gauge: float = _param("m", _positive)
+    track_gauge: float = _param("m", _up_to(10.0))
     """Lateral distance of the left and right magnet centre lines [m]; 1.85 [p]."""
 
 
@@ -177,9 +192,9 @@ class AntiRollBeamParams:
 
     count: int = _param("", _count(0))
     """Beams per bogie (integer ≥ 0) [-]; 4 [s]."""
-    stiffness: float = _param("N·m/rad", _positive)
+    stiffness: float = _param("N·m/rad", _up_to(1.0e12))
     """Torsional stiffness of each beam [N·m/rad]; 2.0e6 [a]."""
-    damping: float = _param("N·m·s/rad", _non_negative)
+    damping: float = _param("N·m·s/rad", _up_to(1.0e12, zero=True))
     """Torsional damping of each beam [N·m·s/rad]; 2.0e3 [a]."""
 
 
@@ -189,15 +204,15 @@ class AirSpringParams:
 
     count: int = _param("", _count(1))
     """Air springs per side frame (integer ≥ 1) [-]; 2 [d] (4 per bogie [s])."""
-    vertical_stiffness: float = _param("N/m", _positive)
+    vertical_stiffness: float = _param("N/m", _up_to(1.0e12))
     """Vertical stiffness of each spring [N/m]; 8.0e4 [d] (body bounce ≈ 1.3 Hz on 16)."""
-    vertical_damping: float = _param("N·s/m", _non_negative)
+    vertical_damping: float = _param("N·s/m", _up_to(1.0e12, zero=True))
     """Vertical damping of each spring [N·s/m]; 3.0e3 [a]."""
-    lateral_stiffness: float = _param("N/m", _positive)
+    lateral_stiffness: float = _param("N/m", _up_to(1.0e12))
     """Lateral stiffness of each spring [N/m]; 6.0e4 [a]."""
-    lateral_damping: float = _param("N·s/m", _non_negative)
+    lateral_damping: float = _param("N·s/m", _up_to(1.0e12, zero=True))
     """Lateral damping of each spring [N·s/m]; 3.0e3 [a]."""
-    height: float = _param("m", _positive)
+    height: float = _param("m", _up_to(10.0))
     """Vertical distance from the side-frame seat to the car-body seat [m]; 0.3 [a]."""
 
 
@@ -208,9 +223,9 @@ class TractionRodParams:
 
     count: int = _param("", _count(1))
     """Rods per bogie (integer ≥ 1) [-]; 2 [s]."""
-    stiffness: float = _param("N/m", _positive)
+    stiffness: float = _param("N/m", _up_to(1.0e12))
     """Axial stiffness of each rod [N/m]; 5.0e6 [a]."""
-    damping: float = _param("N·s/m", _non_negative)
+    damping: float = _param("N·s/m", _up_to(1.0e12, zero=True))
     """Axial damping of each rod [N·s/m]; 5.0e4 [a]."""
     length: float = _param("m", _positive)
     """Length of each rod between its joints [m]; 0.5 [a]."""
@@ -220,9 +235,9 @@ class TractionRodParams:
 class MagnetParams:
     """One levitation magnet and its chopper (section ``[magnet]``)."""
 
-    pole_width: float = _param("m", _positive)
+    pole_width: float = _param("m", _up_to(1.0))
     """Width of each of the two pole faces [m]; 0.028 [a]."""
-    pole_length: float = _param("m", _positive)
+    pole_length: float = _param("m", _up_to(10.0))
     """Length of the magnet along the track [m]; 1.3 [a] (at most side_frame.length /
     side_frame.magnets)."""
     segments: int = _param("", _count(1))
@@ -361,6 +376,11 @@ class VehicleParams:
         return _build(self.to_dict(), self.source, overrides)
 
     # -- counts --
+    @property
+    def file_label(self) -> str:
+        """How error messages name the source: the file's name, or ``"<dict>"``."""
+        return _file_label(self.source)
+
     @property
     def n_bogies(self) -> int:
         """Bogies under the car [-]."""
