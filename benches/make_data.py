@@ -63,5 +63,7 @@ def specs() -> dict[str, dict]:
 
 if __name__ == "__main__":
     for name, spec in specs().items():
-        (DATA / name).write_text(json.dumps(spec, indent=None if "running" in name or "vehicle" in name else 1) + "\n")
+        (DATA / name).write_text(
+            json.dumps(spec, indent=None if "running" in name or "vehicle" in name else 1) + "\n"
+        )
         print(f"wrote {DATA / name}")

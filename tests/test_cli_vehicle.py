@@ -185,11 +185,12 @@ def test_bad_input_from_the_scenario_exits_2_naming_it(argv, fragment, capsys):
 
 
 def test_a_run_that_does_not_complete_exits_3_with_its_status(capsys):
-    """A current limit just above the 24.9 A trim: the coils cannot hold the car, which falls
-    away from the rails until the gap passes the 1 m divergence bound."""
+    """A current limit just above the 24.9 A trim: the coils cannot hold the car, which
+    stops early (it swings onto the rails or falls away past the 1 m divergence bound)."""
     argv = ["vehicle", "--model", "table", "--t-end", "1", "--set", "magnet.current_limit=25"]
     code, out, err = run_cli(capsys, [*argv, "--json"])
     assert code == 3
     record = parse_json(out)
-    assert record["completed"] is False and record["status"]["kind"] == "unstable"
-    assert "maglev vehicle: the run did not complete: unstable at t = " in err
+    kind = record["status"]["kind"]
+    assert record["completed"] is False and kind in ("unstable", "collision")
+    assert f"maglev vehicle: the run did not complete: {kind} at t = " in err

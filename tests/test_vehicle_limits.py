@@ -115,7 +115,12 @@ def test_spans_ten_thousand_times_stiffer_give_the_rigid_guideway():
     assert 0.9 * w_max <= flexible.meta["max_deflection"] <= 1.2 * w_max
     dgap = np.abs(flexible.gap - rigid.gap).max()
     assert dgap <= 1.2 * w_max < 1e-6
-    assert dgap > 0.05 * w_max  # the spans are in the loop, not left out
+    # The spans are in the loop: the car starts lowered onto their sag (by ~w_max).
+    drop = (
+        flexible.bodies["bogie2_left"]["position"][0, 2]
+        - rigid.bodies["bogie2_left"]["position"][0, 2]
+    )
+    assert -1.2 * w_max < drop < -0.3 * w_max
     trim = flexible.meta["trim"]
     gain = abs(trim["gains"]["k_gap"]) / (PARAMS.magnet.resistance + trim["gains"]["k_current"])
     assert np.abs(flexible.current - rigid.current).max() <= 2.0 * gain * w_max
@@ -142,16 +147,6 @@ def test_default_spans_deflect_as_the_static_beam_under_the_car():
     assert err <= 0.05 * static.max()
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "vehicle_curve starts the interactive spans straight (modal states 0) under the "
-        "loaded car: the first span is released under 255 kN and rings at 4.7 Hz "
-        "(ζ = 0.02), so meta['max_deflection'] is the start transient, 3.48 mm at "
-        "t = 0.115 s, 1.64 × the static 2.13 mm of the car over a span (lead: start the "
-        "spans at their static deflection under the trimmed car, with the car on it)"
-    ),
-)
 def test_the_largest_deflection_is_the_passage_not_a_start_transient():
     r = vehicle_curve(
         "table", alignment=_tangent(80.0), roughness_mm=0.0, spans="interactive", t_end=1.0
@@ -219,18 +214,6 @@ def test_a_prescribed_sag_shows_up_in_the_gaps_within_the_controllers_tracking()
     assert dgap[before].max() < 1e-6 * amplitude
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "vehicle_curve(spans='prescribed') lays the sag from s = 0 under the car, which "
-        "starts at its level design pose: with the default deflection_mm = 12 the front "
-        "magnets (over s = 12.2 m) start at a gap of 10 − 11.99 = −1.99 mm and the run stops "
-        "at t = 0.001 s with "
-        "'collision (bogie1_left_m1): a pole-face segment reached the rail' (8 mm: collision "
-        "at 0.011 s, 4 mm: 0.024 s; only ~1 mm completes). Lead: fade the sag in (as the "
-        "roughness over ROUGHNESS_FADE) or start the car on the sagged rail"
-    ),
-)
 def test_the_prescribed_scenario_runs_with_its_default_sag():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", maglev.MaglevWarning)
@@ -418,19 +401,6 @@ def test_empty_negative_or_nan_sections_are_refused_by_name(build, match):
         build()
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "an arc tighter than the rails' lateral offset (R = 0.2 m < 0.925 m, here a 1 mm arc "
-        "turning 5 mrad: the nearest thing to a heading kink that Alignment can express) is "
-        "accepted, and the run stops mid-guideway at t = 1.071 s (car centre at s = 30.8 m "
-        "of 70 m) as 'end_of_guideway (bogie3_right_m1): left its rail's profile or the "
-        "alignment (ran off the guideway)': the core's cross-section projection did not "
-        "settle (src/magnet/gap.rs: settled = false -> on_rail = false). R = 0.952 m "
-        "completes, 0.909 m fails. Lead: refuse |curvature × rail lateral| >= 1 by name, or "
-        "report a failed projection as what it is"
-    ),
-)
 def test_an_arc_tighter_than_the_rail_offset_is_not_reported_as_the_end_of_the_guideway():
     alignment = Alignment([Tangent(30.0), Arc(1e-3, 5.0), Tangent(40.0)])
     try:
@@ -438,7 +408,8 @@ def test_an_arc_tighter_than_the_rail_offset_is_not_reported_as_the_end_of_the_g
             warnings.simplefilter("ignore", maglev.MaglevWarning)
             r = _curve_run(alignment, t_end=2.0)
     except maglev.InvalidParameterError as exc:
-        assert "curvature" in str(exc) or "lateral" in str(exc), str(exc)
+        assert "rails[left].track.lateral = 0.925" in str(exc), str(exc)
+        assert "smallest curve radius, 0.2 m" in str(exc), str(exc)
         return
     car_front = r.meta["s"][-1] + _front_reach()
     assert r.status.kind != "end_of_guideway" or car_front >= alignment.length - 0.1, str(r.status)

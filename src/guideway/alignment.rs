@@ -582,6 +582,22 @@ impl Alignment {
         &self.sections
     }
 
+    /// The largest `|κ|` [1/m] anywhere on the alignment (0 on tangents only).
+    pub fn max_curvature(&self) -> f64 {
+        self.sections
+            .iter()
+            .map(|s| match *s {
+                Section::Tangent { .. } => 0.0,
+                Section::Clothoid {
+                    curvature_start,
+                    curvature_end,
+                    ..
+                } => curvature_start.abs().max(curvature_end.abs()),
+                Section::Arc { curvature, .. } => curvature.abs(),
+            })
+            .fold(0.0, f64::max)
+    }
+
     /// Track coordinate [m] of the start of each section (the first is 0).
     pub fn section_starts(&self) -> &[f64] {
         &self.starts

@@ -199,6 +199,20 @@ pub(super) fn rail(
                 check_finite(&format!("{path}.track.height"), t.height, "m")?,
                 check_finite(&format!("{path}.track.roll"), t.roll, "rad")?,
             );
+            let reach = placement.lateral.abs() + placement.height.abs();
+            let kappa = alignment.max_curvature();
+            if kappa * reach >= 1.0 {
+                return Err(MaglevError::parameter(
+                    format!("{path}.track.lateral"),
+                    placement.lateral,
+                    format!(
+                        "such that |lateral| + |height| ({reach} m) < the guideway's smallest \
+                         curve radius, {} m (a rail that far out has no cross-section of \
+                         its own there)",
+                        1.0 / kappa
+                    ),
+                ));
+            }
             let mut rail = Rail::on_track(r.name.clone(), placement, Arc::clone(alignment));
             if let Some(name) = &t.spans {
                 let Some(row) = spans.iter().find(|s| &s.name == name) else {

@@ -54,8 +54,8 @@ ROUGHNESS_PSD = GermanPsd(A=4.032e-7, omega_c=0.8246, omega_r=0.0206)
 values (corners at 7.6 m and 305 m wavelength; ``A Ω_c²/Ω⁴`` at short wavelengths)."""
 
 ROUGHNESS_FADE = 20.0
-"""Length [m] over which the roughness fades in from the start of the guideway (the run
-starts at the trim on a smooth rail)."""
+"""Length [m] over which the roughness (and a prescribed sag) fades in ahead of the car's
+front at t = 0 (the run starts at the trim on a smooth, level rail)."""
 
 START = 7.0
 """Track coordinate of the default car's centre at t = 0 [m] (its rear magnets then lie over
@@ -102,12 +102,20 @@ def seed000_alignment(
     )
 
 
+def _fade(s: np.ndarray, start: float) -> np.ndarray:
+    """The raised-cosine fade-in from 0 at ``start`` [m] to 1 at ``start`` +
+    :data:`ROUGHNESS_FADE` (0 before ``start``)."""
+    ramp = np.clip((s - start) / ROUGHNESS_FADE, 0.0, 1.0)
+    return 0.5 * (1.0 - np.cos(math.pi * ramp))
+
+
 def roughness_profiles(
-    length: float, *, peak: float, seed: int, psd: Any = None
+    length: float, *, peak: float, seed: int, psd: Any = None, fade_start: float = 0.0
 ) -> dict[str, Profile]:
     """Independent left and right vertical roughness profiles [m] over [0, ``length``]:
     synthesised from ``psd`` (default :data:`ROUGHNESS_PSD`) over wavelengths 0.5–100 m,
-    faded in over the first :data:`ROUGHNESS_FADE` m and scaled so that the larger
+    zero before ``fade_start`` [m] (the car's front at t = 0 in :func:`vehicle_curve`) and
+    faded in from there over the first :data:`ROUGHNESS_FADE` m and scaled so that the larger
     |z| of each rail is ``peak`` [m] (seed 000 Table 1: ±5 mm peak)."""
     psd = psd or ROUGHNESS_PSD
     out = {}
@@ -119,8 +127,7 @@ def roughness_profiles(
             ROUGHNESS_BAND,
             seed=np.random.default_rng(child),
         )
-        ramp = np.clip(raw.s / ROUGHNESS_FADE, 0.0, 1.0)
-        z = raw.z * 0.5 * (1.0 - np.cos(math.pi * ramp))
+        z = raw.z * _fade(raw.s, fade_start)
         largest = float(np.max(np.abs(z)))
         out[side] = Profile(raw.s, z * (peak / largest) if largest > 0.0 else z)
     return out
@@ -212,6 +219,43 @@ class VehicleCurveSetup:
     meta: dict
 
 
+def _start_on_spans(model, car: EmsVehicle, spans: Spans, start: float, y: np.ndarray) -> None:
+    """Starts the car on the spans' static sag under it: every span's modal coordinates at
+    the static solution under the magnets' trim forces (one per segment, at the car's start
+    on a tangent), every side frame lowered and pitched to the least-squares line of the
+    sag under its segments, the car body lowered by their mean. Writes into ``y``."""
+    p = car.params
+    names = list(model.state_names)
+    index = {name: k for k, name in enumerate(names)}
+    segments = np.asarray(p.segment_positions)
+    per_segment = car.trim.load / len(segments)
+    stations = start + car.magnet_offsets[:, :1] + segments[None, :]  # (magnets, segments)
+    span, x = spans.locate(stations.ravel())
+    n = np.arange(1, spans.modes + 1)
+    shapes = np.sin(np.outer(x, n) * math.pi / spans.length)  # (points, modes)
+    omega = 2.0 * math.pi * spans.frequencies()
+    modal_mass = 0.5 * spans.mass_per_length * spans.length
+    base = index[f"{spans.name}.0.q1"]
+    for j in np.unique(span[span >= 0]):
+        load = per_segment * shapes[span == j].sum(axis=0)
+        y[base + 2 * spans.modes * j : base + 2 * spans.modes * j + spans.modes] = load / (
+            modal_mass * omega**2
+        )
+    sag = spans.deflection(y[None, :], names, stations.ravel())[0].reshape(stations.shape)
+    lowered = []
+    magnets_per_frame = p.side_frame.magnets
+    frame_x = np.asarray(p.magnet_positions)[:, None] + segments[None, :]
+    for f, frame in enumerate(car.side_frames):
+        w = sag[f * magnets_per_frame : (f + 1) * magnets_per_frame].ravel()
+        slope, offset = np.polyfit(frame_x.ravel(), -w, 1)
+        y[index[f"{frame}.z"]] += offset
+        # A pitch θ about y lowers the points ahead (x > 0): z(x) = offset − θ x.
+        half = 0.5 * math.atan(-slope)
+        y[index[f"{frame}.qw"]], y[index[f"{frame}.qy"]] = math.cos(half), math.sin(half)
+        lowered.append(offset)
+    y[index[f"{car.body_name}.z"]] += float(np.mean(lowered))
+
+
 def vehicle_curve_setup(
     magnet_model: str = "table",
     speed_kmh: float = 80.0,
@@ -270,7 +314,12 @@ def vehicle_curve_setup(
             f"{travel:.6g} s at {speed_kmh} km/h; must be <= {travel:.6g} s"
         )
     seed = checked_seed("roughness_seed", roughness_seed)
-    profiles = roughness_profiles(length, peak=roughness, seed=seed) if roughness > 0 else {}
+    front = start + reach
+    profiles = (
+        roughness_profiles(length, peak=roughness, seed=seed, fade_start=front)
+        if roughness > 0
+        else {}
+    )
     span_row = None
     span_length = positive("span_length", span_length, "m", high=1.0e4)
     n_spans = int(length // span_length)
@@ -303,7 +352,7 @@ def vehicle_curve_setup(
         s = np.arange(0.0, length + 0.5 * ROUGHNESS_SPACING, ROUGHNESS_SPACING)
         w = prescribed_deflection(
             s, first_support=0.0, length=span_length, amplitude=sag, count=n_spans
-        )
+        ) * _fade(s, front)
         base = {
             side: profiles[side].z if side in profiles else np.zeros_like(s)
             for side in ("left", "right")
@@ -318,6 +367,9 @@ def vehicle_curve_setup(
         spans=span_row,
     )
     trim = car.trim
+    y0 = car.initial_state(model)
+    if span_row is not None:
+        _start_on_spans(model, car, span_row, start, y0)
     meta = {
         "scenario": "vehicle_curve",
         "magnet_model": magnet_model,
@@ -351,7 +403,7 @@ def vehicle_curve_setup(
     return VehicleCurveSetup(
         model=model,
         vehicle=car,
-        y0=car.initial_state(model),
+        y0=y0,
         t_end=float(t_end),
         speed=speed,
         start=start,

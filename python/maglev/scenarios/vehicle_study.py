@@ -52,9 +52,9 @@ MODEL_LABELS = {"linear": "linear law", "table": "force table"}
 """How the summary and the figures name the models."""
 
 SETTLE = 1.0
-"""Start transient [s] left out of the tangent's statistics by default: the car starts at
-the trim on undeflected spans, which then sag under it (the gap opens, the coils hit the
-supply limit for a few tens of ms)."""
+"""Start [s] left out of the tangent's statistics by default: the car starts trimmed on the
+spans' static sag, and the roughness fades in over the 20 m ahead of it (a little over the
+first second at 80 km/h)."""
 
 LATERAL_FACTOR = 1.4
 """ISO 2631-1's multiplying factor k for the horizontal axes (clause 7.2.3), applied to the
@@ -563,8 +563,8 @@ def _summary(study: VehicleComparison) -> str:
         f"runs: linear law {_status(lin)} (wall {lin.wall_time:.2f} s); force table "
         f"{_status(tab)} (wall {tab.wall_time:.2f} s).",
         "Sections by the car centre's track coordinate s in [start, end); the tangent from "
-        f"t = {settle:g} s (start transient left out: the car starts at the trim on "
-        "undeflected spans, which sag under it).",
+        f"t = {settle:g} s (the start left out: the car starts trimmed on the spans' sag "
+        "and the roughness fades in over the 20 m ahead of it).",
         "Gap: sensor air gap [mm]; lateral: sensor offset from the rail centre line [mm, left "
         "+]; std: the largest magnet's; a_w: ISO 2631-1 weighted r.m.s. of the car body (Wk "
         f"vertical, Wd lateral, k = {LATERAL_FACTOR:g} in k_a_wy) [m/s²]; Sperling W_z.",
