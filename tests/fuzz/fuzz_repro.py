@@ -46,6 +46,7 @@ def registry() -> dict:
         "test_fuzz_guideway",
         "test_fuzz_scenarios",
         "test_fuzz_simulate",
+        "test_fuzz_vehicle",
     ):
         out.update(__import__(module).REPRO)
     return out
