@@ -3,7 +3,8 @@
 //! 25 m spans; ≈ 25.5 s simulated, RK4 at 1 ms, one core), saved by `benches/make_data.py`
 //! as `data/vehicle_curve_*.json`: the real-time factor with the table and the linear law,
 //! and where the time goes — the cost of a magnet segment (3 against 1 per magnet), of the
-//! flexible spans (against a rigid guideway), of a bogie (5 against 4), of the run checks.
+//! flexible spans (against a rigid guideway), of a bogie (5 against 4), and the fixed cost of
+//! a run (the step bound).
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -117,7 +118,14 @@ fn report(rounds: usize) -> (Case, Case) {
     let stiff = case("table, rigid spans", &rigid(&table_value));
     let cases = [&table, &linear, &one_segment, &five, &stiff];
     let t = timed(&cases, true, rounds);
-    let unchecked = timed(&[&table], false, rounds)[0];
+    // The fixed cost of a run: ten steps, less ten steps' worth of the long run.
+    let short = Case {
+        name: "table, 10 ms",
+        model: table.model.clone(),
+        y0: table.y0.clone(),
+        t_end: 0.01,
+    };
+    let ten = timed(&[&short], true, rounds.max(3))[0];
     let per_step = |(time, steps): (f64, u64)| time / steps as f64 * 1e6;
     let (table_us, linear_us) = (per_step(t[0]), per_step(t[1]));
     println!(
@@ -157,9 +165,12 @@ fn report(rounds: usize) -> (Case, Case) {
         table_us - per_step(t[4])
     );
     println!(
-        "  the up-front RK4 step check (Jacobian and Schur form of {} states): {:.1} ms",
+        "  the fixed cost of a run (the RK4 step bound from the Jacobian and Schur form of {} \
+         states, computed for the diagnostics with or without check_step): {:.1} ms, {:.1} % \
+         of the whole run",
         table.model.n_state(),
-        (t[0].0 - unchecked.0) * 1e3
+        (ten.0 - ten.1 as f64 * table_us * 1e-6) * 1e3,
+        100.0 * (ten.0 - ten.1 as f64 * table_us * 1e-6) / t[0].0
     );
     (table, linear)
 }
