@@ -45,12 +45,19 @@ fn with_segments(v: &Value, n: u64) -> Value {
 /// The same case on a rigid guideway (the spans and their states removed).
 fn rigid(v: &Value) -> Value {
     let mut v = v.clone();
+    let names = Model::from_json(&v["spec"].to_string())
+        .expect("a valid spec")
+        .layout
+        .names;
     let spec = &mut v["spec"];
-    let states = spec["guideway"]["spans"].as_array().map_or(0, |rows| {
-        rows.iter()
-            .map(|r| 2 * r["count"].as_u64().unwrap() * r["modes"].as_u64().unwrap())
-            .sum::<u64>()
-    }) as usize;
+    let rows: Vec<String> = spec["guideway"]["spans"]
+        .as_array()
+        .map(|rows| {
+            rows.iter()
+                .map(|r| format!("{}.", r["name"].as_str().unwrap()))
+                .collect()
+        })
+        .unwrap_or_default();
     spec["guideway"]
         .as_object_mut()
         .expect("a guideway")
@@ -60,11 +67,15 @@ fn rigid(v: &Value) -> Value {
             track.remove("spans");
         }
     }
-    // The span states come first among the parts' states, before the magnets' coils.
-    let coils = spec["magnets"].as_array().expect("magnets").len();
-    let y0 = v["y0"].as_array_mut().expect("y0");
-    let n = y0.len();
-    y0.drain(n - coils - states..n - coils);
+    let y0: Vec<Value> = v["y0"]
+        .as_array()
+        .expect("y0")
+        .iter()
+        .zip(&names)
+        .filter(|(_, name)| !rows.iter().any(|row| name.starts_with(row.as_str())))
+        .map(|(x, _)| x.clone())
+        .collect();
+    v["y0"] = Value::from(y0);
     v
 }
 

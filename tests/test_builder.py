@@ -466,6 +466,10 @@ def test_a_table_shared_by_magnets_is_written_once_and_unknown_references_are_re
     assert {m["law"]["type"] for m in spec["magnets"]} == {"table_ref"}
     model = v.builder.build()
     assert len(model.spec) < 0.2 * 16 * len(json.dumps(spec["tables"]["table0"]))
+    bad = json.loads(json.dumps(spec))
+    bad["tables"]["spare"] = dict(bad["tables"]["table0"], lift=[1.0, 2.0, 3.0])
+    with pytest.raises(maglev.MaglevError, match=r"tables\[spare\]"):
+        maglev.Model.from_json(json.dumps(bad))
     spec["magnets"][3]["law"]["name"] = "table9"
     with pytest.raises(maglev.ModelError, match=r'magnets\[bogie1_right_m2\]\.law\.name.*"table9"'):
         maglev.Model.from_json(json.dumps(spec))

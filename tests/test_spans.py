@@ -191,6 +191,10 @@ def test_spans_off_the_alignment_or_unknown_are_refused_by_the_core():
     b.add(Body("stand", 1.0, np.eye(3), joint=FixedJoint()))
     with pytest.raises(maglev.InvalidParameterError, match=r"spans\[deck\]\.count = 5.*alignment"):
         b.build()
+    b = _builder(Spans("deck", -5.0, L, 2, EI, MU), 100.0)
+    b.add(Body("stand", 1.0, np.eye(3), joint=FixedJoint()))
+    with pytest.raises(maglev.InvalidParameterError, match=r"spans\[deck\]\.first_support = -5"):
+        b.build()
     b = _builder(Spans("deck", 0.0, L, 2, EI, MU), 100.0)
     b.rails[0] = TrackRail("rail", spans="decks")
     b.add(Body("stand", 1.0, np.eye(3), joint=FixedJoint()))
@@ -198,5 +202,5 @@ def test_spans_off_the_alignment_or_unknown_are_refused_by_the_core():
         b.build()
     b = ModelBuilder()
     b.add(Spans("deck", 0.0, L, 2, EI, MU), Body("stand", 1.0, np.eye(3), joint=FixedJoint()))
-    with pytest.raises(maglev.InvalidParameterError, match=r"set ModelBuilder\.guideway"):
+    with pytest.raises(maglev.InvalidParameterError, match=r"ModelBuilder\.guideway = None"):
         b.build()

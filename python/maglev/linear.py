@@ -34,6 +34,7 @@ import numpy as np
 import scipy.optimize
 
 from maglev._maglev import InvalidParameterError, MaglevError, Model
+from maglev.result import quaternion_to_matrix
 
 __all__ = [
     "CriticalMode",
@@ -134,14 +135,7 @@ def _qlog(q: np.ndarray) -> np.ndarray:
 
 def _rotation(q: np.ndarray) -> np.ndarray:
     """Rotation matrix of the quaternion q [w, x, y, z] (normalised first)."""
-    w, x, y, z = q / np.linalg.norm(q)
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-        ]
-    )
+    return quaternion_to_matrix(q)
 
 
 def minimal_names(model: Model) -> list[str]:

@@ -1486,8 +1486,8 @@ class ModelBuilder:
                 out["guideway"]["spans"] = [e.spec() for e in self.spans]
         elif self.spans:
             raise InvalidParameterError(
-                f"ModelBuilder.spans = [{self.spans[0].name!r}, …]: flexible spans lie along "
-                "the guideway's alignment: set ModelBuilder.guideway"
+                f"ModelBuilder.guideway = None: must be an alignment when the builder has "
+                f"flexible spans ({self.spans[0].name!r}, …), which lie along it"
             )
         out = plain(out)
         _check_numbers(out, "")

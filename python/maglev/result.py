@@ -189,6 +189,23 @@ class RunStatus:
         return f"{text}: {self.message}" if self.message else text
 
 
+def quaternion_to_matrix(quaternion: np.ndarray) -> np.ndarray:
+    """Rotation matrices (..., 3, 3) of quaternions [w, x, y, z] (..., 4) (normalised first):
+    body → world for a body's attitude."""
+    q = np.asarray(quaternion, dtype=float)
+    if q.shape[-1:] != (4,):
+        raise ValueError(f"quaternion must have shape (..., 4), got {q.shape}")
+    w, x, y, z = np.moveaxis(q / np.linalg.norm(q, axis=-1, keepdims=True), -1, 0)
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
+        ],
+        -2,
+    )
+
+
 def quaternion_to_euler(quaternion: np.ndarray) -> np.ndarray:
     """Roll, pitch, yaw [rad] of unit quaternions [w, x, y, z] (body→world), ZYX convention.
 

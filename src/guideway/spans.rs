@@ -140,11 +140,6 @@ impl Spans {
         decls
     }
 
-    /// Track coordinate [m] where the last span ends.
-    pub fn end(&self) -> f64 {
-        self.first_support + self.length * self.count as f64
-    }
-
     /// The span over `s` [m] and the position in it [m]; `None` off the row (a rigid
     /// support there). A point on an inner support belongs to the span after it.
     #[inline]
@@ -232,11 +227,9 @@ impl Spans {
     #[inline]
     pub fn load_inplace(&self, point: &SpanPoint, force: f64, forces: &mut [f64]) {
         let base = self.force_offset + self.modes * point.span;
-        let (sin1, cos1) = point.angle;
-        let (mut sin_prev, mut sin_n) = (0.0, sin1);
-        for f in &mut forces[base..base + self.modes] {
-            *f += force * sin_n;
-            (sin_prev, sin_n) = (sin_n, 2.0 * cos1 * sin_n - sin_prev);
+        let shapes = self.shapes(point);
+        for (f, phi) in forces[base..base + self.modes].iter_mut().zip(&shapes) {
+            *f += force * phi;
         }
     }
 
@@ -255,22 +248,6 @@ impl Spans {
                 y_rate[base + n + k] =
                     load[k] * inverse_mass - 2.0 * self.damping_ratio * w * q_rate - w * w * q;
             }
-        }
-    }
-
-    /// Midspan deflection of every span [m] (downward) from the state `y`, into `out`
-    /// (`count` entries).
-    pub fn midspan_into(&self, y: &[f64], out: &mut [f64]) {
-        for (j, o) in out.iter_mut().enumerate().take(self.count) {
-            let base = self.state_offset + 2 * self.modes * j;
-            // sin(nπ/2): 1, 0, −1, 0, …
-            *o = (0..self.modes)
-                .map(|k| match k % 4 {
-                    0 => y[base + k],
-                    2 => -y[base + k],
-                    _ => 0.0,
-                })
-                .sum();
         }
     }
 }

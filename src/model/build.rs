@@ -127,6 +127,7 @@ pub(super) fn build(spec: &ModelSpec) -> Result<Model> {
 
     let mut magnets = Vec::with_capacity(spec.magnets.len());
     let mut tables = parts::TableCache::default();
+    tables.check_shared(&spec.tables)?;
     let mut element_names: HashMap<String, ()> = HashMap::new();
     for m in &spec.magnets {
         let path = format!("magnets[{}]", m.name);

@@ -84,7 +84,14 @@ fn checked_spans(path: &str, s: &SpansSpec, alignment: &Alignment) -> Result<Spa
     }
     let end = first + length * s.count as f64;
     let tolerance = 1e-9 * alignment.length().max(1.0);
-    if first < -tolerance || end > alignment.length() + tolerance {
+    if first < -tolerance || first > alignment.length() {
+        return Err(MaglevError::parameter(
+            format!("{path}.first_support"),
+            first,
+            format!("in [0, {}] m (on the alignment)", alignment.length()),
+        ));
+    }
+    if end > alignment.length() + tolerance {
         return Err(MaglevError::parameter(
             format!("{path}.count"),
             s.count,
@@ -202,9 +209,14 @@ pub(super) fn rail(
             let reach = placement.lateral.abs() + placement.height.abs();
             let kappa = alignment.max_curvature();
             if kappa * reach >= 1.0 {
+                let (field, value) = if placement.lateral.abs() >= placement.height.abs() {
+                    ("lateral", placement.lateral)
+                } else {
+                    ("height", placement.height)
+                };
                 return Err(MaglevError::parameter(
-                    format!("{path}.track.lateral"),
-                    placement.lateral,
+                    format!("{path}.track.{field}"),
+                    value,
                     format!(
                         "such that |lateral| + |height| ({reach} m) < the guideway's smallest \
                          curve radius, {} m (a rail that far out has no cross-section of \

@@ -18,6 +18,22 @@ pub(super) struct TableCache {
 }
 
 impl TableCache {
+    /// Builds every shared table of the spec (`tables`), so that a bad one is refused by
+    /// name even if no magnet refers to it.
+    pub(super) fn check_shared(
+        &mut self,
+        shared: &std::collections::BTreeMap<String, TableSpec>,
+    ) -> Result<()> {
+        for (name, table) in shared {
+            if self.built.iter().any(|(s, _)| s == table) {
+                continue;
+            }
+            let built = Arc::new(ForceTable::from_spec(&format!("tables[{name}]"), table)?);
+            self.built.push((table.clone(), built));
+        }
+        Ok(())
+    }
+
     /// The law of `spec`, sharing the spline surfaces of an identical table built before;
     /// a `table_ref` is looked up in `shared` (the spec's `tables`).
     pub(super) fn force_law(

@@ -21,9 +21,9 @@ from maglev._validate import bounded, choice, count, non_negative, positive
 from maglev._validate import seed as checked_seed
 from maglev.guideway.alignment import Alignment, Arc, Clothoid, Tangent
 from maglev.guideway.irregularity import GermanPsd, Profile, synthesise
-from maglev.guideway.spans import MAX_SPANS, Spans, prescribed_deflection
+from maglev.guideway.spans import MAX_SPAN_MODES, MAX_SPANS, Spans, prescribed_deflection
 from maglev.model import TrackRail
-from maglev.result import Result
+from maglev.result import Result, quaternion_to_matrix
 from maglev.simulation import simulate
 from maglev.vehicles.ems import EmsVehicle, build_vehicle
 from maglev.vehicles.params import VehicleParams, load_vehicle
@@ -171,15 +171,7 @@ def _body_acceleration(result: Result, body: str, gravity: float) -> np.ndarray:
     """The car body's specific force in its own axes less its value at rest (0, 0, g)
     [m/s²] (n, 3): what an accelerometer on the body reads, gravity's 1 g removed."""
     data = result.bodies[body]
-    w, x, y, z = np.moveaxis(np.asarray(data["quaternion"], dtype=float), -1, 0)
-    rot = np.stack(
-        [
-            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
-        ],
-        -2,
-    )  # body → world
+    rot = quaternion_to_matrix(data["quaternion"])  # body → world
     specific = data["acceleration"] + np.array([0.0, 0.0, gravity])
     local = np.einsum("nji,nj->ni", rot, specific)
     return local - np.array([0.0, 0.0, gravity])
@@ -223,7 +215,7 @@ def _start_on_spans(model, car: EmsVehicle, spans: Spans, start: float, y: np.nd
     """Starts the car on the spans' static sag under it: every span's modal coordinates at
     the static solution under the magnets' trim forces (one per segment, at the car's start
     on a tangent), every side frame lowered and pitched to the least-squares line of the
-    sag under its segments, the car body lowered by their mean. Writes into ``y``."""
+    sag under its segments, the car body to the line of its side frames. Writes into ``y``."""
     p = car.params
     names = list(model.state_names)
     index = {name: k for k, name in enumerate(names)}
@@ -242,7 +234,7 @@ def _start_on_spans(model, car: EmsVehicle, spans: Spans, start: float, y: np.nd
             modal_mass * omega**2
         )
     sag = spans.deflection(y[None, :], names, stations.ravel())[0].reshape(stations.shape)
-    lowered = []
+    lowered, frame_positions = [], []
     magnets_per_frame = p.side_frame.magnets
     frame_x = np.asarray(p.magnet_positions)[:, None] + segments[None, :]
     for f, frame in enumerate(car.side_frames):
@@ -253,7 +245,16 @@ def _start_on_spans(model, car: EmsVehicle, spans: Spans, start: float, y: np.nd
         half = 0.5 * math.atan(-slope)
         y[index[f"{frame}.qw"]], y[index[f"{frame}.qy"]] = math.cos(half), math.sin(half)
         lowered.append(offset)
-    y[index[f"{car.body_name}.z"]] += float(np.mean(lowered))
+        frame_positions.append(p.bogie_positions[f // 2])
+    # The body follows the least-squares line of its side frames (the air springs start
+    # evenly loaded).
+    slope, offset = np.polyfit(frame_positions, lowered, 1)
+    y[index[f"{car.body_name}.z"]] += offset
+    half = 0.5 * math.atan(-slope)
+    y[index[f"{car.body_name}.qw"]], y[index[f"{car.body_name}.qy"]] = (
+        math.cos(half),
+        math.sin(half),
+    )
 
 
 def vehicle_curve_setup(
@@ -307,6 +308,11 @@ def vehicle_curve_setup(
     travel = (length - reach - start) / speed
     if t_end is None:
         t_end = math.floor(travel * 100.0) / 100.0
+        if t_end <= 0.0:
+            raise InvalidParameterError(
+                f"alignment.length = {length} m: too short for a run: the car's front would "
+                f"leave it after {travel:.3g} s at {speed_kmh} km/h"
+            )
     t_end = positive("t_end", t_end, "s")
     if t_end > travel:
         raise InvalidParameterError(
@@ -345,19 +351,22 @@ def vehicle_curve_setup(
             bending_stiffness,
             mass_per_length,
             damping_ratio=span_damping,
-            modes=count("span_modes", span_modes, 1, 8),
+            modes=count("span_modes", span_modes, 1, MAX_SPAN_MODES),
         )
     elif spans == "prescribed":
         sag = non_negative("deflection_mm", deflection_mm, "mm", high=100.0) * 1e-3
-        s = np.arange(0.0, length + 0.5 * ROUGHNESS_SPACING, ROUGHNESS_SPACING)
-        w = prescribed_deflection(
-            s, first_support=0.0, length=span_length, amplitude=sag, count=n_spans
-        ) * _fade(s, front)
-        base = {
-            side: profiles[side].z if side in profiles else np.zeros_like(s)
-            for side in ("left", "right")
-        }
-        profiles = {side: Profile(s, z[: len(s)] - w) for side, z in base.items()}
+        grid = np.arange(0.0, length + 0.5 * ROUGHNESS_SPACING, ROUGHNESS_SPACING)
+
+        def sagged(side: str) -> Profile:
+            # On the roughness's own grid, or a plain one without roughness.
+            s = profiles[side].s if side in profiles else grid
+            z = profiles[side].z if side in profiles else np.zeros_like(s)
+            w = prescribed_deflection(
+                s, first_support=0.0, length=span_length, amplitude=sag, count=n_spans
+            )
+            return Profile(s, z - w * _fade(s, front))
+
+        profiles = {side: sagged(side) for side in ("left", "right")}
     model, car = vehicle_model(
         params,
         alignment,
@@ -460,6 +469,8 @@ def vehicle_curve(
         half-sine sag of ``deflection_mm`` per span, or a rigid guideway.
     span_length, bending_stiffness, mass_per_length, span_damping, span_modes
         The spans: length [m] (25), EI [N·m²] (3.5e10), μ [kg/m] (1e4), ζ (0.02), modes (3).
+        The row holds the whole spans that fit from s = 0 (23 on the default 580 m); the
+        rest of the guideway (5 m) rests on rigid ground (``meta["span_row"]``).
     deflection_mm : float
         Midspan sag of the prescribed shape [mm]; default 12 (Table 1's largest).
     t_end : float or None
@@ -507,7 +518,8 @@ def vehicle_curve(
     )
     car, span_row = setup.vehicle, setup.span_row
     result.meta["s"] = setup.start + setup.speed * result.t
-    result.meta["car_body_acceleration"] = _body_acceleration(result, car.body_name, 9.80665)
+    gravity = -float(setup.vehicle.builder.gravity[2])
+    result.meta["car_body_acceleration"] = _body_acceleration(result, car.body_name, gravity)
     if span_row is not None and result.state.shape[1]:
         result.meta["midspan_deflection"] = span_row.midspan(result.state, result.state_names)
     result.meta["max_deflection"] = (

@@ -10,8 +10,8 @@ alignment at the prescribed speed):
   magnets, each magnet under its own voltage-driven coil and state-feedback gap controller;
 - air springs (vertical and lateral stiffness and damping, preloaded with the static body
   load) between each side frame and the car body;
-- the anti-roll beams of a bogie as one torsion spring on the relative roll of its two side
-  frames (the beams act in parallel on the same twist: stiffness and damping summed);
+- the anti-roll beams of a bogie as torsion springs on each side frame's roll relative to
+  the car body, half the bogie's beams each (their stiffness and damping summed);
 - traction rods, one per side frame, longitudinal springs between side frame and body;
 - the LIMs: a thrust on each side frame, a PD on its position and speed error along the
   track relative to the prescribed motion (a speed controller with position feedback), so
@@ -238,7 +238,7 @@ def build_vehicle(
     law = table if magnet_model == "table" else table.linearised(trim.current, trim.gap)
     b = builder if builder is not None else ModelBuilder()
     car, sf, mag = params.car, params.side_frame, params.magnet
-    g = 9.80665
+    g = -float(b.gravity[2])
     b.add(TrackFrame(track, start=start, speed=speed))
     body = "car_body"
     b.add(
@@ -425,8 +425,8 @@ def vehicle_modes(params: VehicleParams | None = None, *, magnet_model: str = "t
     pandas.DataFrame
         Columns ``body`` (``"car_body"`` or ``"side_frames"``), ``motion``,
         ``frequency_hz``, ``damping_ratio``, ``eigenvalue`` (complex, 1/s), ``stable``
-        (real part < 0), ``share`` (that body-motion group's share of the mode's
-        position amplitude, rotations weighted by 1 m).
+        (real part < 0), ``share`` (that body-motion group's share of the mode's kinetic
+        energy: squared amplitudes weighted by the bodies' masses and moments of inertia).
     """
     import pandas as pd
 
