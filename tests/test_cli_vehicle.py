@@ -3,32 +3,14 @@ real runs, a stand-in scenario for what reaches it), its JSON, files and exit co
 
 from __future__ import annotations
 
-import json
-
 import maglev
 import maglev.scenarios
 import pytest
 from maglev import cli
+from test_cli import parse_json, run_cli
 
 SHORT = ["--t-end", "1.2"]
 """1.2 s of the default guideway: the tangent only (~0.3 s of wall time per model)."""
-
-
-def run_cli(capsys, argv):
-    """``maglev argv``: (exit code, stdout, stderr); argparse's exits give their code."""
-    try:
-        code = cli.main(argv)
-    except SystemExit as exc:
-        code = exc.code
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def parse_json(out: str) -> dict:
-    def no_nan(token):
-        raise AssertionError(f"{token} in the JSON output")
-
-    return json.loads(out, parse_constant=no_nan)
 
 
 def test_help_lists_the_command_and_its_options_with_units_and_defaults(capsys):

@@ -668,9 +668,9 @@ def _build_running_study(p: argparse.ArgumentParser) -> None:
 
 
 def _build_vehicle(p: argparse.ArgumentParser) -> None:
-    from maglev.scenarios.vehicle import vehicle_curve
+    from maglev.scenarios.vehicle import vehicle_curve_setup
 
-    defaults = _signature_defaults(vehicle_curve)
+    defaults = _signature_defaults(vehicle_curve_setup)
     g = p.add_argument_group("run")
     g.add_argument(
         "--model",

@@ -425,22 +425,10 @@ def vehicle_curve(
     magnet_model: str = "table",
     speed_kmh: float = 80.0,
     *,
-    vehicle: VehicleParams | str | None = None,
-    overrides: dict[str, Any] | None = None,
-    alignment: Alignment | None = None,
-    roughness_mm: float = 5.0,
-    roughness_seed: int | None = 0,
-    spans: str = "interactive",
-    span_length: float = 25.0,
-    bending_stiffness: float = 3.5e10,
-    mass_per_length: float = 1.0e4,
-    span_damping: float = 0.02,
-    span_modes: int = 3,
-    deflection_mm: float = 12.0,
-    t_end: float | None = None,
     dt: float = 1e-3,
     output_rate: float = 200.0,
     method: str = "rk4",
+    **scenario: Any,
 ) -> Result:
     """The EMS car over seed 000's guideway: tangent run-in, clothoid and curve.
 
@@ -452,6 +440,9 @@ def vehicle_curve(
         the nominal gap and trim current, guidance −k_y·y). Same controllers either way.
     speed_kmh : float
         Running speed [km/h] (> 0); default 80.
+
+    The car and guideway keywords below are :func:`vehicle_curve_setup`'s (they go to it).
+
     vehicle : VehicleParams, path or None
         The car (a TOML file or loaded parameters); default the packaged car.
     overrides : dict or None
@@ -490,23 +481,7 @@ def vehicle_curve(
         ``max_deflection`` [m] (largest rail deflection under any magnet), ``trim``
         (current [A], gains), ``magnet_offsets`` (n_magnets, 2) [m].
     """
-    setup = vehicle_curve_setup(
-        magnet_model=magnet_model,
-        speed_kmh=speed_kmh,
-        vehicle=vehicle,
-        overrides=overrides,
-        alignment=alignment,
-        roughness_mm=roughness_mm,
-        roughness_seed=roughness_seed,
-        spans=spans,
-        span_length=span_length,
-        bending_stiffness=bending_stiffness,
-        mass_per_length=mass_per_length,
-        span_damping=span_damping,
-        span_modes=span_modes,
-        deflection_mm=deflection_mm,
-        t_end=t_end,
-    )
+    setup = vehicle_curve_setup(magnet_model, speed_kmh, **scenario)
     result = simulate(
         setup.model,
         t_end=setup.t_end,
