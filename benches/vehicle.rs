@@ -79,6 +79,22 @@ fn rigid(v: &Value) -> Value {
     v
 }
 
+/// The same car, rigid and smooth, on a tangent of `length` [m] (its spans, profiles and
+/// their states removed), for 0.5 s.
+fn on_tangent(v: &Value, length: f64) -> Value {
+    let mut v = rigid(v);
+    let spec = &mut v["spec"];
+    spec["guideway"]["sections"] =
+        serde_json::json!([{"type": "tangent", "length": length, "cant": 0.0}]);
+    for r in spec["rails"].as_array_mut().expect("rails") {
+        r.as_object_mut()
+            .expect("a rail")
+            .remove("vertical_profile");
+    }
+    v["t_end"] = Value::from(0.5);
+    v
+}
+
 fn params(t_end: f64, check_step: bool) -> IntegrationParameters {
     IntegrationParameters {
         method: Method::Rk4,
@@ -175,13 +191,33 @@ fn report(rounds: usize) -> (Case, Case) {
         table.model.n_state() - stiff.model.n_state(),
         table_us - per_step(t[4])
     );
+    let fixed = ten.0 - ten.1 as f64 * table_us * 1e-6;
+    // The marginal cost of a step on a short and a long guideway: runs of 0.5 and 0.25 s.
+    let marginal = |length: f64| {
+        let long = case("tangent", &on_tangent(&table_value, length));
+        let half = Case {
+            t_end: 0.25,
+            name: "tangent, half",
+            model: long.model.clone(),
+            y0: long.y0.clone(),
+        };
+        let t = timed(&[&long, &half], true, rounds.max(3));
+        (t[0].0 - t[1].0) / (t[0].1 - t[1].1) as f64 * 1e6
+    };
+    let (short_us, long_us) = (marginal(30.0), marginal(1000.0));
+    println!(
+        "  the rigid smooth car on a 30 m and a 1 km tangent: {short_us:.2} and {long_us:.2} \
+         µs/step, ratio {:.3} (the lookups start from the track frame's cross-section, the \
+         spans and profiles index by division: nothing scans the guideway)",
+        long_us / short_us
+    );
     println!(
         "  the fixed cost of a run (the RK4 step bound from the Jacobian and Schur form of {} \
          states, computed for the diagnostics with or without check_step): {:.1} ms, {:.1} % \
          of the whole run",
         table.model.n_state(),
-        (ten.0 - ten.1 as f64 * table_us * 1e-6) * 1e3,
-        100.0 * (ten.0 - ten.1 as f64 * table_us * 1e-6) / t[0].0
+        fixed * 1e3,
+        100.0 * fixed / t[0].0
     );
     (table, linear)
 }
