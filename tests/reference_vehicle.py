@@ -52,8 +52,9 @@ Elements (each a force at a world point; its torque about each body's centre of 
 * magnets (2 per side frame, N segments each along x): segment gap
   ``c = Z(s) - r_z``, rate ``c' = Z'(s) r_x' - r_z'``, lateral offset ``y = r_y - y_rail``;
   the linear law per segment ``F = (f0 - k_c (c - c0) + k_i (i - i0)) / N`` along +z (the
-  attraction lifts the side frame) and ``-k_y y / N`` along y; the face's slope Z' does not
-  tilt the force;
+  attraction lifts the side frame) and ``-k_y y / N`` along y, or with a pole width w the
+  U-core forms ``F [1 - (2y/(pi w)) atan(y/c)]`` along +z and ``-F (2c/(pi w)) atan(y/c)``
+  along y; the face's slope Z' does not tilt the force;
 * coils: ``L0 i' = u - R i - e``, back-EMF ``e = sum_k (-k_i / N) c_k'`` (reciprocity
   dpsi/dc = -dF/di, per segment share); the chopper clips ``u`` to the supply +-U and, at
   ``|i| >= i_max``, applies no voltage beyond ``R i + e`` (the one that holds the current);
@@ -200,6 +201,7 @@ class Car:
     i0: float
     inductance: float
     k_y: float
+    pole_width: float | None
     resistance: float
     supply: float
     current_limit: float
@@ -345,6 +347,7 @@ def car_from_params(params, law, gains, *, start: float, speed: float, profiles=
         i0=law.i0,
         inductance=law.inductance,
         k_y=law.lateral_stiffness,
+        pole_width=law.pole_width,
         resistance=mag.resistance,
         supply=mag.supply_voltage,
         current_limit=mag.current_limit,
@@ -458,6 +461,17 @@ def kinematics(y: np.ndarray, car: Car) -> Kinematics:
     return Kinematics(rot, omega_w, arm, r, rv)
 
 
+def _guidance(car, lift, gap, lateral):
+    """Per-segment (lift, guidance) from the linear lift ``lift`` [N]: with a pole width w,
+    seed 000's U-core forms ``lift·[1 − (2y/(πw)) atan(y/c)]`` and
+    ``−lift·(2c/(πw)) atan(y/c)``; else ``(lift, −k_y y / N)``."""
+    if car.pole_width is None:
+        return lift, -car.k_y / len(car.segment_x) * lateral
+    k = 2.0 / (np.pi * car.pole_width)
+    angle = np.arctan(lateral / gap)
+    return lift * (1.0 - k * lateral * angle), -lift * k * gap * angle
+
+
 def _gaps(kin: Kinematics, car: Car, lo: int, hi: int):
     """Gap [m], gap rate [m/s] and lateral offset [m] (8, hi - lo) of side-frame points
     (the rails looked up one by one)."""
@@ -493,7 +507,7 @@ def rhs_plain(t: float, y: np.ndarray, car: Car) -> np.ndarray:
     lift = (
         car.f0 - car.k_c * (c - car.c0) + car.k_i * np.repeat(ci - car.i0, n, axis=1)
     ) / n  # (8, 2N) along +z
-    guide = -car.k_y / n * lat  # along +y
+    lift, guide = _guidance(car, lift, c, lat)  # lift along +z, guidance along +y
     arm = kin.frame_arm[:, : 2 * n]
     force[1:, 1] += guide.sum(axis=1)
     force[1:, 2] += lift.sum(axis=1)
@@ -644,10 +658,10 @@ def rhs(t: float, y: np.ndarray, car: Car) -> np.ndarray:
     fe, ae = pre["f_buf"], pre["a_buf"]
     o1, o2, o3 = pre["offsets"]
     seg = fe[:o1].reshape(N_FRAME, n2, 3)
-    seg[..., 1] = (-car.k_y / n) * (r[:, :n2, 1] - pre["rail_y"])
-    seg[..., 2] = (car.f0 - car.k_c * (gap[:, :n2] - car.c0)) / n + (car.k_i / n) * np.repeat(
+    linear = (car.f0 - car.k_c * (gap[:, :n2] - car.c0)) / n + (car.k_i / n) * np.repeat(
         ci - car.i0, n, axis=1
     )
+    seg[..., 2], seg[..., 1] = _guidance(car, linear, gap[:, :n2], r[:, :n2, 1] - pre["rail_y"])
     ae[:o1] = arm_f[:, :n2].reshape(-1, 3)
     # Air springs, in the seat's (side frame's) axes.
     top_r, top_v = pos_b[: N_FRAME * ns].reshape(N_FRAME, ns, 3), vel_b[: N_FRAME * ns]

@@ -219,12 +219,18 @@ def test_a_section_not_reached_has_no_values():
 
 
 def test_the_findings_linear_law_is_maglevs(study):
-    """The linear law's lift and guidance errors of the findings, against the error of
-    ForceTable.linearised (maglev's LinearLaw, seed 000 Eqs 1-2) at the same states."""
+    """The linear law's lift and guidance errors of the findings, against the error of the
+    vehicle's linear law (maglev's LinearLaw: the table's tangent, seed 000 Eqs 1-2, with the
+    U-core guidance of Eqs 3-4) at the same states."""
+    from maglev.vehicles.ems import MagnetTrim, linear_law
+
     r = study.results["table"]
     trim = r.meta["trim"]
     table = ForceTable.packaged("ems_u_magnet")
-    law = table.linearised(trim["current"], trim["gap"])
+    fields = {k: trim[k] for k in ("load", "gap", "current", "k_c", "k_i", "inductance")}
+    magnet = MagnetTrim(**fields, flux_d_gap=0.0, lateral_stiffness=0.0, gains=None)
+    law = linear_law(table, magnet, r.meta["vehicle"]["magnet"]["pole_width"])
+    assert law.pole_width == pytest.approx(0.028)
     mask = _mask(r.t, 60.0, 80.0)
     found = _law_findings(table, trim, r, mask)
     i, c, y = r.current[mask], r.gap[mask], r.lateral_gap[mask]
@@ -265,7 +271,7 @@ def test_the_summary_quotes_the_table_and_the_seed(study):
     seed = SEED_000
     assert f"about {seed['curve_gap_max_mm']['table']:g} against " in text
     assert f"{seed['curve_gap_max_mm']['linear']:g} mm" in text
-    assert "k_y = 362.3 kN/m" in text  # the table's tangent at the trim
+    assert "2F/(πw) = 362.3 kN/m" in text  # the table's tangent at the trim
     assert "saturation does not enter" in text  # currents ~28 A, the knee ~38 A
     assert "tangent" in text and "clothoid" in text
 

@@ -241,6 +241,12 @@ class LinearLaw(_CoreLaw):
         Inductance L0 [H], within [0, 1e3] (a voltage coil needs > 0); default 0.
     lateral_stiffness : float
         Guidance stiffness k_y [N/m], within [0, 1e12]; default 0.
+    pole_width : float or None
+        Pole width w [m], within (0, 1], for seed 000's U-core guidance (Eqs 3–4 in their
+        consistent form) on the linear lift F instead of ``lateral_stiffness``: lift
+        ``F [1 − (2y/(πw)) atan(y/c)]``, guidance ``−F (2c/(πw)) atan(y/c)`` (odd in y,
+        stiffness 2F/(πw) at y = 0; seed 000's printed Eq 4 has a guidance force at y = 0).
+        The flux linkage stays linear. Default None (guidance ``−k_y y``).
     """
 
     f0: float
@@ -250,6 +256,7 @@ class LinearLaw(_CoreLaw):
     i0: float
     inductance: float = 0.0
     lateral_stiffness: float = 0.0
+    pole_width: float | None = None
 
     def __post_init__(self) -> None:
         for name, unit, high in (
@@ -262,15 +269,25 @@ class LinearLaw(_CoreLaw):
             finite(name, getattr(self, name), unit, magnitude=high)
         non_negative("inductance", self.inductance, "H", high=_MAX_INDUCTANCE)
         non_negative("lateral_stiffness", self.lateral_stiffness, "N/m", high=_MAX_STIFFNESS)
+        if self.pole_width is not None:
+            positive("pole_width", self.pole_width, "m", high=1.0)
+            if self.lateral_stiffness != 0.0:
+                raise InvalidParameterError(
+                    f"lateral_stiffness = {self.lateral_stiffness!r}: must be 0 with a "
+                    "pole_width (the U-core guidance replaces the linear one) [N/m]"
+                )
 
     def spec(self) -> dict:
-        return {
+        out = {
             "type": "linear",
             **{
                 name: float(getattr(self, name))
                 for name in ("f0", "k_c", "k_i", "c0", "i0", "inductance", "lateral_stiffness")
             },
         }
+        if self.pole_width is not None:
+            out["pole_width"] = float(self.pole_width)
+        return out
 
 
 @dataclass(frozen=True)

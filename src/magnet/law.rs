@@ -185,6 +185,10 @@ pub enum ForceLawSpec {
         /// Lateral (guidance) stiffness [N/m]; default 0.
         #[serde(default)]
         lateral_stiffness: f64,
+        /// Pole width `w` [m] of seed 000's U-core guidance (corrected Eqs 3–4), instead
+        /// of `lateral_stiffness`; default none.
+        #[serde(default)]
+        pole_width: Option<f64>,
     },
     /// A force table on spline surfaces.
     Table(TableSpec),
@@ -216,7 +220,11 @@ pub enum ForceLaw {
         leakage_inductance: f64,
     },
     /// `F = f0 − k_c (c − c0) + k_i (i − i0)`, guidance `−k_y y`, flux linkage
-    /// `ψ = L0 (i − i0) − k_i (c − c0)` (reciprocity: `∂ψ/∂c = −∂F/∂i`).
+    /// `ψ = L0 (i − i0) − k_i (c − c0)` (reciprocity: `∂ψ/∂c = −∂F/∂i`). With a pole
+    /// width `w`, seed 000's U-core lateral forms (Eqs 3–4, corrected) on that lift:
+    /// lift `F [1 − (2y/(πw)) atan(y/c)]`, guidance `−F (2c/(πw)) atan(y/c)` (odd in `y`,
+    /// 0 at `y = 0`, stiffness `2F/(πw)` there); the flux linkage stays linear (no lateral
+    /// term, as in the seed's Eq 2).
     ///
     /// Seed 001 prints Eq 5 (and seed 000 Eq 1) as `k_c Δc − k_i Δi + F0`, which would make
     /// the force grow with the gap; with their own definitions of `k_c` and `k_i` (both
@@ -236,6 +244,8 @@ pub enum ForceLaw {
         inductance: f64,
         /// Lateral stiffness `k_y` [N/m].
         lateral_stiffness: f64,
+        /// Pole width `w` [m] of the U-core guidance; `None`: guidance `−k_y y`.
+        pole_width: Option<f64>,
     },
     /// A force table, shared between segments, magnets and runs.
     Table(Arc<ForceTable>),
@@ -279,17 +289,24 @@ impl ForceLaw {
                 i0,
                 inductance,
                 lateral_stiffness,
-            } => LawSample {
-                lift: f0 - k_c * (gap - c0) + k_i * (current - i0),
-                lift_d_current: *k_i,
-                lift_d_gap: -k_c,
-                guidance: -lateral_stiffness * lateral,
-                guidance_d_lateral: -lateral_stiffness,
-                flux: inductance * (current - i0) - k_i * (gap - c0),
-                flux_d_current: *inductance,
-                flux_d_gap: -k_i,
-                ..Default::default()
-            },
+                pole_width,
+            } => {
+                let mut s = LawSample {
+                    lift: f0 - k_c * (gap - c0) + k_i * (current - i0),
+                    lift_d_current: *k_i,
+                    lift_d_gap: -k_c,
+                    guidance: -lateral_stiffness * lateral,
+                    guidance_d_lateral: -lateral_stiffness,
+                    flux: inductance * (current - i0) - k_i * (gap - c0),
+                    flux_d_current: *inductance,
+                    flux_d_gap: -k_i,
+                    ..Default::default()
+                };
+                if let Some(w) = *pole_width {
+                    u_core_guidance(&mut s, w, gap, lateral);
+                }
+                s
+            }
             ForceLaw::Table(table) => {
                 let s = table.evaluate(current, gap, lateral);
                 let [c_current, c_gap, c_lateral] = s.out_of_range;
@@ -384,8 +401,10 @@ impl ForceLaw {
         match self {
             ForceLaw::EmPm { pole_width, .. } => pole_width.is_some(),
             ForceLaw::Linear {
-                lateral_stiffness, ..
-            } => *lateral_stiffness != 0.0,
+                lateral_stiffness,
+                pole_width,
+                ..
+            } => *lateral_stiffness != 0.0 || pole_width.is_some(),
             ForceLaw::Table(t) => t.has_lateral(),
         }
     }
@@ -426,6 +445,33 @@ pub(crate) fn clamped_bits(current: bool, gap: bool, lateral: bool) -> u8 {
     (u8::from(current) * CLAMPED_CURRENT)
         | (u8::from(gap) * CLAMPED_GAP)
         | (u8::from(lateral) * CLAMPED_LATERAL)
+}
+
+/// Seed 000's U-core lateral forms (Eqs 3–4 in their consistent form) on the lift `F` of
+/// `s` (with its gap and current partials) at gap `c` [m] and lateral offset `y` [m], pole
+/// width `w` [m]: lift `F u`, `u = 1 − (2y/(πw)) atan(y/c)`, guidance `−F v`,
+/// `v = (2c/(πw)) atan(y/c)`.
+#[inline]
+fn u_core_guidance(s: &mut LawSample, w: f64, c: f64, y: f64) {
+    let (f, f_i, f_c) = (s.lift, s.lift_d_current, s.lift_d_gap);
+    let r = y / c;
+    let at = r.atan();
+    let k = 2.0 / (PI * w);
+    let q = 1.0 / (1.0 + r * r);
+    let u = 1.0 - k * y * at;
+    let u_y = -k * (at + r * q);
+    let u_c = k * r * r * q;
+    let v = k * c * at;
+    let v_y = k * q;
+    let v_c = k * (at - r * q);
+    s.lift = f * u;
+    s.lift_d_current = f_i * u;
+    s.lift_d_gap = f_c * u + f * u_c;
+    s.lift_d_lateral = f * u_y;
+    s.guidance = -f * v;
+    s.guidance_d_current = -f_i * v;
+    s.guidance_d_gap = -(f_c * v + f * v_c);
+    s.guidance_d_lateral = -f * v_y;
 }
 
 /// The lateral correction of the EM-PM/EMS law from the overlap permeance
@@ -599,8 +645,53 @@ mod tests {
             i0: 0.0,
             inductance: 0.0,
             lateral_stiffness: 0.0,
+            pole_width: None,
         };
         let i1 = lin.equilibrium_current(650.0, 3.2e-3).unwrap();
         assert!((lin.force(i1, 3.2e-3) - 650.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn linear_law_with_u_core_guidance_has_consistent_partials() {
+        let (f0, w) = (15_936.0, 0.028);
+        let law = ForceLaw::Linear {
+            f0,
+            k_c: 3.15e6,
+            k_i: 1270.0,
+            c0: 0.01,
+            i0: 24.9,
+            inductance: 0.616,
+            lateral_stiffness: 0.0,
+            pole_width: Some(w),
+        };
+        // Guidance vanishes at y = 0 with stiffness 2F/(πw) there, and is odd in y.
+        let at_zero = law.evaluate(24.9, 0.01, 0.0);
+        assert_eq!(at_zero.guidance, 0.0);
+        assert!((at_zero.lift - f0).abs() < 1e-9);
+        let k_y = 2.0 * f0 / (PI * w);
+        assert!((at_zero.guidance_d_lateral + k_y).abs() < 1e-9 * k_y);
+        let (i, c, y) = (27.0, 0.0093, 2.7e-3);
+        let s = law.evaluate(i, c, y);
+        let mirrored = law.evaluate(i, c, -y);
+        assert!((s.guidance + mirrored.guidance).abs() < 1e-9 * s.guidance.abs());
+        assert!((s.lift - mirrored.lift).abs() < 1e-9 * s.lift);
+        // Every partial against a central difference.
+        let fd = |f: &dyn Fn(f64) -> f64, x: f64, h: f64| (f(x + h) - f(x - h)) / (2.0 * h);
+        let lift = |i: f64, c: f64, y: f64| law.evaluate(i, c, y).lift;
+        let guidance = |i: f64, c: f64, y: f64| law.evaluate(i, c, y).guidance;
+        let checks = [
+            (s.lift_d_current, fd(&|x| lift(x, c, y), i, 1e-4)),
+            (s.lift_d_gap, fd(&|x| lift(i, x, y), c, 1e-8)),
+            (s.lift_d_lateral, fd(&|x| lift(i, c, x), y, 1e-8)),
+            (s.guidance_d_current, fd(&|x| guidance(x, c, y), i, 1e-4)),
+            (s.guidance_d_gap, fd(&|x| guidance(i, x, y), c, 1e-8)),
+            (s.guidance_d_lateral, fd(&|x| guidance(i, c, x), y, 1e-8)),
+        ];
+        for (k, (analytic, numeric)) in checks.iter().enumerate() {
+            assert!(
+                (analytic - numeric).abs() <= 1e-6 * numeric.abs().max(1.0),
+                "partial {k}: {analytic} vs {numeric}"
+            );
+        }
     }
 }

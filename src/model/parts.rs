@@ -91,19 +91,33 @@ pub fn force_law(path: &str, law: &ForceLawSpec) -> Result<ForceLaw> {
             i0,
             inductance,
             lateral_stiffness,
-        } => ForceLaw::Linear {
-            f0: check_finite(&format!("{path}.f0"), *f0, "N")?,
-            k_c: check_finite(&format!("{path}.k_c"), *k_c, "N/m")?,
-            k_i: check_finite(&format!("{path}.k_i"), *k_i, "N/A")?,
-            c0: check_finite(&format!("{path}.c0"), *c0, "m")?,
-            i0: check_finite(&format!("{path}.i0"), *i0, "A")?,
-            inductance: check_non_negative(&format!("{path}.inductance"), *inductance, "H")?,
-            lateral_stiffness: check_non_negative(
-                &format!("{path}.lateral_stiffness"),
-                *lateral_stiffness,
-                "N/m",
-            )?,
-        },
+            pole_width,
+        } => {
+            let pole_width = pole_width
+                .map(|w| check_positive(&format!("{path}.pole_width"), w, "m"))
+                .transpose()?;
+            if pole_width.is_some() && *lateral_stiffness != 0.0 {
+                return Err(MaglevError::parameter(
+                    format!("{path}.lateral_stiffness"),
+                    *lateral_stiffness,
+                    "0 with a pole_width (the U-core guidance replaces the linear one)",
+                ));
+            }
+            ForceLaw::Linear {
+                f0: check_finite(&format!("{path}.f0"), *f0, "N")?,
+                k_c: check_finite(&format!("{path}.k_c"), *k_c, "N/m")?,
+                k_i: check_finite(&format!("{path}.k_i"), *k_i, "N/A")?,
+                c0: check_finite(&format!("{path}.c0"), *c0, "m")?,
+                i0: check_finite(&format!("{path}.i0"), *i0, "A")?,
+                inductance: check_non_negative(&format!("{path}.inductance"), *inductance, "H")?,
+                lateral_stiffness: check_non_negative(
+                    &format!("{path}.lateral_stiffness"),
+                    *lateral_stiffness,
+                    "N/m",
+                )?,
+                pole_width,
+            }
+        }
         ForceLawSpec::Table(spec) => ForceLaw::Table(Arc::new(ForceTable::from_spec(path, spec)?)),
         ForceLawSpec::TableRef { name } => {
             return Err(MaglevError::model(

@@ -437,7 +437,8 @@ def vehicle_curve(
     magnet_model : {"table", "linear"}
         ``"table"``: the packaged measured-like force table (saturation, U-rail guidance,
         flux linkage); ``"linear"``: seed 000 Eqs 1–2 about the trim (the table's tangent at
-        the nominal gap and trim current, guidance −k_y·y). Same controllers either way.
+        the nominal gap and trim current) with the U-core guidance of the corrected Eqs 3–4.
+        Same controllers either way.
     speed_kmh : float
         Running speed [km/h] (> 0); default 80.
 

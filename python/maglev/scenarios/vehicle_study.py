@@ -244,6 +244,19 @@ def _range(x: np.ndarray) -> tuple[float, float]:
     return (float(np.min(x)), float(np.max(x))) if x.size else (math.nan, math.nan)
 
 
+def _linear_law(table, trim: dict[str, Any], r: Result):
+    """The linear law the study's linear run used (rebuilt from the trim and the vehicle's
+    pole width in ``r.meta``)."""
+    from maglev.vehicles.ems import MagnetTrim, linear_law
+
+    pole_width = float(r.meta["vehicle"]["magnet"]["pole_width"])
+    fields = {k: trim[k] for k in ("load", "gap", "current", "k_c", "k_i", "inductance")}
+    magnet = MagnetTrim(
+        **fields, flux_d_gap=-trim["k_i"], lateral_stiffness=trim["lateral_stiffness"], gains=None
+    )
+    return linear_law(table, magnet, pole_width)
+
+
 def _law_findings(table, trim: dict[str, Any], r: Result, mask: np.ndarray) -> dict[str, Any]:
     """The table's gains along the table run's samples ``mask`` (at each magnet's sensor gap,
     current and lateral offset) and the linear law's error there."""
@@ -255,17 +268,18 @@ def _law_findings(table, trim: dict[str, Any], r: Result, mask: np.ndarray) -> d
     e = table.evaluate(i, c, y)
     lift = np.asarray(e.lift, dtype=float)
     guidance = np.asarray(e.guidance, dtype=float)
-    # the linear law, seed 000 Eqs 1-2 about the trim (ForceTable.linearised): lift
-    # F0 - k_c (c - c0) + k_i (i - i0), whatever y; guidance -k_y y
-    linear_lift = (
-        trim["load"] - trim["k_c"] * (c - trim["gap"]) + trim["k_i"] * (i - trim["current"])
-    )
-    linear_guidance = -trim["lateral_stiffness"] * y
+    # The run's own linear law (seed 000 Eqs 1-2 about the trim with the U-core guidance),
+    # evaluated by the core at the table run's states.
+    linear = _linear_law(table, trim, r)
+    lin = linear.evaluate(i, c, y)
+    linear_lift = np.asarray(lin.lift, dtype=float)
+    linear_guidance = np.asarray(lin.guidance, dtype=float)
     y_peak = float(np.max(np.abs(y)))
     secant = math.nan
     if y_peak > 0.0:
         g_peak = float(table.evaluate(trim["current"], trim["gap"], y_peak).guidance)
-        secant = -g_peak / (trim["lateral_stiffness"] * y_peak) - 1.0
+        g_linear = float(linear.evaluate(trim["current"], trim["gap"], y_peak).guidance)
+        secant = g_peak / g_linear - 1.0
     return {
         "k_c_range_N_per_m": _range(-np.asarray(e.lift_d_gap, dtype=float)),
         "k_i_range_N_per_A": _range(np.asarray(e.lift_d_current, dtype=float)),
@@ -644,13 +658,15 @@ def _lateral_lines(rt, rl, curve, trim) -> list[str]:
         f"{curve['lateral_difference_max_m'] * 1e6:.0f} µm apart at the same time; seed 000 "
         f"shows about {seed['table'][0]:+g}…{seed['table'][1]:+g} mm against "
         f"±{seed['linear'][1]:g} mm.",
-        f"  Why: the linear law's guidance is −k_y·y with k_y = {ky0 * 1e-3:.1f} kN/m, the "
-        "table's tangent at the trim, whatever the magnet's load; the table's tangent "
+        "  Why: the linear law's guidance is seed 000's U-core form (corrected Eq 4) on the "
+        f"linear lift, with stiffness 2F/(πw) = {ky0 * 1e-3:.1f} kN/m at y = 0 and the trim "
+        "load, the table's own tangent there; the table's tangent "
         f"stiffness along the table run spans {ky[0] * 1e-3:.1f}–{ky[1] * 1e-3:.1f} kN/m. It "
         f"grows with the magnet's load (the table run's lifts span {lift[0] * 1e-3:.2f}–"
         f"{lift[1] * 1e-3:.2f} kN: a U-magnet's guidance scales with its lift) and falls with "
         f"|y|, weakly at these offsets (at the largest |y|, {y_peak:.2f} mm, the table's "
-        f"guidance at the trim is {curve['guidance_secant_change']:+.1%} off k_y·y). The "
+        f"guidance at the trim is {curve['guidance_secant_change']:+.1%} off the linear "
+        "law's). The "
         f"linear law misses the table's guidance by at most {curve['guidance_error_max_N']:.0f}"
         f" N, against {curve['guidance_max_N']:.0f} N of guidance at most, so the lateral "
         f"ranges differ little: the linear one is {ratio:.2f} times the table's. The seed's "

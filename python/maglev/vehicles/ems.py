@@ -53,7 +53,8 @@ __all__ = ["MAGNET_MODELS", "EmsVehicle", "MagnetTrim", "build_vehicle", "vehicl
 
 MAGNET_MODELS = ("table", "linear")
 """The magnet models: ``"table"`` (the measured-like force table, with saturation and the
-U-rail guidance) and ``"linear"`` (seed 000 Eqs 1–2 about the trim, guidance linearised)."""
+U-rail guidance) and ``"linear"`` (seed 000 Eqs 1–2 about the trim, with the U-core
+guidance of the corrected Eqs 3–4)."""
 
 SIDES = (("left", 0), ("right", 1))
 
@@ -222,7 +223,8 @@ def build_vehicle(
     magnet_model : {"table", "linear"}
         ``"table"``: the packaged force table (``params.magnet.table``) with its
         saturation, guidance and flux linkage; ``"linear"``: its tangent at the trim (seed
-        000 Eqs 1–2, guidance −k_y·y). Default ``"table"``.
+        000 Eqs 1–2) with the U-core guidance of the corrected Eqs 3–4 (see
+        :class:`maglev.LinearLaw`'s ``pole_width``). Default ``"table"``.
     start, speed : float
         Track coordinate of the car centre at t = 0 [m] and running speed [m/s].
     track : str
@@ -235,7 +237,7 @@ def build_vehicle(
     magnet_model = choice("magnet_model", magnet_model, MAGNET_MODELS)
     table = ForceTable.packaged(params.magnet.table)
     trim = magnet_trim(params, table)
-    law = table if magnet_model == "table" else table.linearised(trim.current, trim.gap)
+    law = table if magnet_model == "table" else linear_law(table, trim, params.magnet.pole_width)
     b = builder if builder is not None else ModelBuilder()
     car, sf, mag = params.car, params.side_frame, params.magnet
     g = -float(b.gravity[2])
@@ -391,9 +393,20 @@ def _spread(n: int, length: float) -> tuple[float, ...]:
     return tuple(length * (-0.5 + (k + 0.5) / n) for k in range(n))
 
 
-def linear_law(table: ForceTable, trim: MagnetTrim) -> LinearLaw:
-    """The linear magnet model at the trim (seed 000 Eqs 1–2; guidance −k_y·y)."""
-    return table.linearised(trim.current, trim.gap)
+def linear_law(table: ForceTable, trim: MagnetTrim, pole_width: float) -> LinearLaw:
+    """Seed 000's linear magnet model at the trim: the table's tangent lift (Eqs 1–2: F0,
+    k_c, k_i, the incremental inductance) with the U-core guidance of the corrected Eqs 3–4
+    for pole width ``pole_width`` [m]."""
+    tangent = table.linearised(trim.current, trim.gap)
+    return LinearLaw(
+        f0=tangent.f0,
+        k_c=tangent.k_c,
+        k_i=tangent.k_i,
+        c0=tangent.c0,
+        i0=tangent.i0,
+        inductance=tangent.inductance,
+        pole_width=pole_width,
+    )
 
 
 def rails_for(params: VehicleParams, **kwargs) -> tuple[TrackRail, TrackRail]:
