@@ -518,3 +518,23 @@ def test_sampled_states_are_declared_and_held_between_samples():
     for j in np.unique(k):
         np.testing.assert_array_equal(held[k == j], held[k == j][0])
     assert len(np.unique(held)) > 3
+
+
+def test_linear_law_with_u_core_guidance_follows_seed_000_eqs_3_4():
+    """Lift F·[1 − (2y/(πw)) atan(y/c)] and guidance −F·(2c/(πw)) atan(y/c) on the linear
+    lift F (seed 000 Eqs 3–4 in their consistent form), from the core."""
+    import math
+
+    law = LinearLaw(1.6e4, 3.15e6, 1270.0, 0.01, 24.9, inductance=0.6, pole_width=0.028)
+    i, c, y = 26.0, 0.0095, 2.0e-3
+    f = 1.6e4 - 3.15e6 * (c - 0.01) + 1270.0 * (i - 24.9)
+    k = 2.0 / (math.pi * 0.028)
+    e = law.evaluate(i, c, y)
+    assert float(e.lift) == pytest.approx(f * (1.0 - k * y * math.atan(y / c)), rel=1e-12)
+    assert float(e.guidance) == pytest.approx(-f * k * c * math.atan(y / c), rel=1e-12)
+    assert float(law.evaluate(i, c, 0.0).guidance) == 0.0
+    assert float(law.evaluate(24.9, 0.01, 0.0).guidance_d_lateral) == pytest.approx(-1.6e4 * k)
+    with pytest.raises(maglev.InvalidParameterError, match=r"lateral_stiffness = 1000\.0"):
+        LinearLaw(1.6e4, 3.15e6, 1270.0, 0.01, 24.9, lateral_stiffness=1e3, pole_width=0.028)
+    with pytest.raises(maglev.InvalidParameterError, match=r"pole_width = -0\.028"):
+        LinearLaw(1.6e4, 3.15e6, 1270.0, 0.01, 24.9, pole_width=-0.028)
