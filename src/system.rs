@@ -4,6 +4,7 @@
 use nalgebra::Vector3;
 
 use crate::control::Measurement;
+use crate::guideway::spans::SpanPoint;
 use crate::guideway::{Rail, Spans};
 use crate::integrate::OdeSystem;
 use crate::magnet::gap::{PointGap, SegmentGap};
@@ -46,6 +47,14 @@ impl<'a> SpanLoad<'a> {
             weights: (p.normal_up, -p.normal_left),
             forces,
         })
+    }
+
+    /// Loads the spans at `point` with the reaction of a `lift` and a `guidance` force [N]
+    /// on the magnet (or a stop's force as `lift`).
+    #[inline]
+    fn add_inplace(&mut self, point: &SpanPoint, lift: f64, guidance: f64) {
+        let down = lift * self.weights.0 + guidance * self.weights.1;
+        self.spans.load_inplace(point, down, self.forces);
     }
 }
 
@@ -92,18 +101,12 @@ fn segments<L: SegmentLaw + ?Sized>(
             t.min_gap = t.min_gap.min(g.gap);
             t.on_rail &= g.on_rail;
             if let (Some(load), Some(point)) = (span_load.as_mut(), g.span.as_ref()) {
-                let down = share * (s.lift * load.weights.0 + s.guidance * load.weights.1);
-                load.spans.load_inplace(point, down, load.forces);
+                load.add_inplace(point, share * s.lift, share * s.guidance);
             }
             (g.normal * s.lift + g.lateral_axis * s.guidance) * share
         } else {
             let g = if at_sensor {
-                SegmentGap {
-                    gap: sensor.gap,
-                    normal: sensor.normal,
-                    on_rail: sensor.on_rail,
-                    span: sensor.span,
-                }
+                SegmentGap::from(sensor)
             } else {
                 frame.segment(p, body)
             };
@@ -114,8 +117,7 @@ fn segments<L: SegmentLaw + ?Sized>(
             t.min_gap = t.min_gap.min(g.gap);
             t.on_rail &= g.on_rail;
             if let (Some(load), Some(point)) = (span_load.as_mut(), g.span.as_ref()) {
-                load.spans
-                    .load_inplace(point, f * load.weights.0, load.forces);
+                load.add_inplace(point, f, 0.0);
             }
             g.normal * f
         };
@@ -175,9 +177,8 @@ impl Model {
                 0.0
             } else {
                 let f = s.normal_force(gap, rate);
-                if let (Some(load), Some(point)) = (SpanLoad::of(rail, span_forces), span) {
-                    load.spans
-                        .load_inplace(&point, f * load.weights.0, load.forces);
+                if let (Some(mut load), Some(point)) = (SpanLoad::of(rail, span_forces), span) {
+                    load.add_inplace(&point, f, 0.0);
                 }
                 let body = &mut bodies[s.body];
                 body.add_body_force(&(normal * f), &s.point.cross(&(normal * f)));

@@ -249,19 +249,24 @@ def _excursion(values: np.ndarray, design) -> float:
     return float(np.max(np.abs(np.asarray(values) - design)))
 
 
-def test_perturbed_start_on_smooth_rails_matches_reference(smooth):
+def _both(case, rtol: float, atol: float, method: str, reference_atol: float):
+    """maglev's DOPRI5 run of ``case`` and the reference's SciPy run (``method``)."""
     r = maglev.simulate(
-        smooth.model,
+        case.model,
         t_end=T_END,
         dt=1e-3,
         output_rate=OUTPUT_RATE,
         method="dopri5",
-        rtol=1e-11,
-        atol=1e-14,
-        y0=smooth.y0m,
+        rtol=rtol,
+        atol=atol,
+        y0=case.y0m,
     )
     assert r.status.completed
-    sol = rv.solve(smooth.car, smooth.y0, T_END, t_eval(), "DOP853", 1e-11, 1e-13)
+    return r, rv.solve(case.car, case.y0, T_END, t_eval(), method, rtol, reference_atol)
+
+
+def test_perturbed_start_on_smooth_rails_matches_reference(smooth):
+    r, sol = _both(smooth, 1e-11, 1e-14, "DOP853", 1e-13)
     np.testing.assert_allclose(r.t, sol.t, rtol=0, atol=1e-12)
     car = smooth.car
     design_pos = (START + SPEED * sol.t[:, None]) * [1.0, 0.0, 0.0] + [0.0, 0.0, car.body_z]
@@ -285,18 +290,7 @@ def test_perturbed_start_on_smooth_rails_matches_reference(smooth):
 
 
 def test_random_rail_profiles_match_reference(profiled):
-    r = maglev.simulate(
-        profiled.model,
-        t_end=T_END,
-        dt=1e-3,
-        output_rate=OUTPUT_RATE,
-        method="dopri5",
-        rtol=1e-9,
-        atol=1e-12,
-        y0=profiled.y0m,
-    )
-    assert r.status.completed
-    sol = rv.solve(profiled.car, profiled.y0, T_END, t_eval(), "RK45", 1e-9, 1e-12)
+    r, sol = _both(profiled, 1e-9, 1e-12, "RK45", 1e-12)
     car = profiled.car
     for label, got, ref, design in (
         ("gap", r.gap, sol.gap, car.c_ref),

@@ -53,6 +53,18 @@ pub struct SegmentGap {
     pub span: Option<SpanPoint>,
 }
 
+impl From<&PointGap> for SegmentGap {
+    #[inline]
+    fn from(p: &PointGap) -> Self {
+        Self {
+            gap: p.gap,
+            normal: p.normal,
+            on_rail: p.on_rail,
+            span: p.span,
+        }
+    }
+}
+
 /// A straight rail in a body's coordinates.
 #[derive(Debug, Clone, Copy)]
 struct FlatFrame {
@@ -309,15 +321,7 @@ impl<'a> GapFrame<'a> {
     #[inline]
     pub fn segment(&self, point: &Vector3<f64>, body: &BodyScratch) -> SegmentGap {
         match &self.kind {
-            Kind::Track(_) => {
-                let p = self.point(point, body);
-                SegmentGap {
-                    gap: p.gap,
-                    normal: p.normal,
-                    on_rail: p.on_rail,
-                    span: p.span,
-                }
-            }
+            Kind::Track(_) => SegmentGap::from(&self.point(point, body)),
             Kind::Flat(frame) => {
                 let flat = frame.offset - frame.normal.dot(point);
                 if self.rail.vertical.is_none() {

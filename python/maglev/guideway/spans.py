@@ -125,19 +125,39 @@ class Spans:
             raise KeyError(f"{key} is not a state of the model (spans not in it?)")
         return names.index(key)
 
+    @property
+    def modal_mass(self) -> float:
+        """Modal mass ``M = μL/2`` of every mode [kg]."""
+        return 0.5 * self.mass_per_length * self.length
+
+    def shapes(self, s) -> tuple[np.ndarray, np.ndarray]:
+        """Span index (−1 off the row) and mode shapes ``sin(nπx/L)`` (m, modes) [-] at
+        track coordinates ``s`` (m,) [m] (0 off the row)."""
+        j, x = self.locate(np.atleast_1d(s))
+        n = np.arange(1, self.modes + 1)
+        phi = np.sin(np.outer(x, n) * math.pi / self.length)
+        return j, np.where((j >= 0)[:, None], phi, 0.0)
+
+    def static_coordinates(self, s, forces) -> np.ndarray:
+        """The modal displacements (count, modes) [m] at rest under downward point forces
+        ``forces`` [N] at ``s`` [m]: ``q_n = Σ F φ_n / (M ω_n²)`` per span."""
+        j, phi = self.shapes(s)
+        forces = np.broadcast_to(np.asarray(forces, dtype=float), j.shape)
+        q = np.zeros((self.count, self.modes))
+        np.add.at(q, j[j >= 0], forces[j >= 0, None] * phi[j >= 0])
+        omega = 2.0 * math.pi * self.frequencies()
+        return q / (self.modal_mass * omega**2)
+
     def deflection(self, state: np.ndarray, state_names, s) -> np.ndarray:
         """Downward deflection [m] at track coordinates ``s`` (m,) from states (n, n_state)
         of a run (``result.state``, ``result.state_names``): (n, m)."""
         state = np.atleast_2d(np.asarray(state, dtype=float))
         base = self.modal_offsets(state_names)
-        j, x = self.locate(np.atleast_1d(s))
+        j, phi = self.shapes(s)
         out = np.zeros((state.shape[0], len(j)))
-        for k, (jj, xx) in enumerate(zip(j, x, strict=True)):
-            if jj < 0:
-                continue
-            first = base + 2 * self.modes * jj
-            shapes = np.sin(np.arange(1, self.modes + 1) * math.pi * xx / self.length)
-            out[:, k] = state[:, first : first + self.modes] @ shapes
+        for k in np.flatnonzero(j >= 0):
+            first = base + 2 * self.modes * j[k]
+            out[:, k] = state[:, first : first + self.modes] @ phi[k]
         return out
 
     def midspan(self, state: np.ndarray, state_names) -> np.ndarray:

@@ -222,17 +222,11 @@ def _start_on_spans(model, car: EmsVehicle, spans: Spans, start: float, y: np.nd
     segments = np.asarray(p.segment_positions)
     per_segment = car.trim.load / len(segments)
     stations = start + car.magnet_offsets[:, :1] + segments[None, :]  # (magnets, segments)
-    span, x = spans.locate(stations.ravel())
-    n = np.arange(1, spans.modes + 1)
-    shapes = np.sin(np.outer(x, n) * math.pi / spans.length)  # (points, modes)
-    omega = 2.0 * math.pi * spans.frequencies()
-    modal_mass = 0.5 * spans.mass_per_length * spans.length
+    q = spans.static_coordinates(stations.ravel(), per_segment)  # (count, modes)
     base = index[f"{spans.name}.0.q1"]
-    for j in np.unique(span[span >= 0]):
-        load = per_segment * shapes[span == j].sum(axis=0)
-        y[base + 2 * spans.modes * j : base + 2 * spans.modes * j + spans.modes] = load / (
-            modal_mass * omega**2
-        )
+    for j in range(spans.count):
+        first = base + 2 * spans.modes * j
+        y[first : first + spans.modes] = q[j]
     sag = spans.deflection(y[None, :], names, stations.ravel())[0].reshape(stations.shape)
     lowered, frame_positions = [], []
     magnets_per_frame = p.side_frame.magnets
